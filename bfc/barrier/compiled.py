@@ -1,0 +1,298 @@
+"""A compiled barrier: constants laid out once, evaluated on batched observations.
+
+``Barrier(obs, prev_obs)`` returns ``r_BF = sum_terms weight * (dh/dt + gamma * h)`` per env, each
+term by name, and each term's ``h``. It is pure: the finite-difference memory (the previous
+observation) is kept by the caller (the injection wrappers), which resets it at episode start.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from array_api_compat import array_namespace, device, is_torch_array
+
+from bfc.barrier.kernels import Kernel, get_kernel
+from bfc.errors import BarrierNaNError
+
+__all__ = ["Barrier", "BarrierOutput", "BarrierTerm"]
+
+Array = Any  # a NumPy ndarray or a torch.Tensor
+
+# States are clipped to this magnitude before a finite difference, so inf - inf never makes a NaN.
+_FINITE_DIFFERENCE_CLIP = 1.0e30
+
+
+@dataclass(frozen=True)
+class BarrierTerm:
+    """One named barrier over ``D`` observation entries.
+
+    The physical state of entry ``l`` is ``obs[:, obs_indices[l]] / obs_scale[l] + obs_offset[l]`` (an env
+    may observe joint positions relative to a default pose, or scaled); bounds are in physical units.
+    """
+
+    name: str
+    """Term name, used in logs (``reward_barrier/<name>``)."""
+    kernel_name: str
+    """Registered kernel name (or ``module:function``)."""
+    params: Mapping[str, float]
+    """Keyword parameters of the kernel (``a``, ``b``, guards)."""
+    entry_names: tuple[str, ...]
+    """Name of each constrained entry (joint name or ``obs[i]``), for messages. Length ``D``."""
+    obs_indices: tuple[int, ...]
+    """Observation index of each entry. Length ``D``."""
+    lower: tuple[float, ...]
+    """Lower bounds, physical units. Length ``D``."""
+    upper: tuple[float, ...]
+    """Upper bounds, physical units. Length ``D``."""
+    gamma: float = 1.0
+    """Weight of ``h`` in ``dh/dt + gamma * h``."""
+    weight: float = 1.0
+    """Multiplies the term's ``r_BF``."""
+    hdot: str = "analytic"
+    """``analytic`` (uses ``velocity_indices``), ``finite_difference`` or ``none``."""
+    velocity_indices: tuple[int, ...] | None = None
+    """Observation index of each entry's rate (analytic hdot). Length ``D``."""
+    obs_offset: tuple[float, ...] | None = None
+    """Offset added after unscaling the observation (None: zeros)."""
+    obs_scale: tuple[float, ...] | None = None
+    """Scale the env applied to positions (None: ones)."""
+    velocity_scale: tuple[float, ...] | None = None
+    """Scale the env applied to rates (None: ones)."""
+    max_rate: float = 1.0e4
+    """Rates are clipped to ``+/- max_rate`` before ``dh/dt``."""
+
+    def __post_init__(self) -> None:
+        d = len(self.obs_indices)
+        lengths = {"entry_names": self.entry_names, "lower": self.lower, "upper": self.upper}
+        lengths |= {k: v for k, v in (("velocity_indices", self.velocity_indices), ("obs_offset", self.obs_offset),
+                    ("obs_scale", self.obs_scale), ("velocity_scale", self.velocity_scale)) if v is not None}
+        for key, value in lengths.items():
+            if len(value) != d:
+                raise ValueError(f"barrier term {self.name!r}: {key} has {len(value)} entries, obs_indices has {d}")
+        if self.hdot == "analytic" and self.velocity_indices is None:
+            raise ValueError(f"barrier term {self.name!r}: analytic hdot needs velocity_indices")
+        if self.hdot not in {"analytic", "finite_difference", "none"}:
+            raise ValueError(f"barrier term {self.name!r}: unknown hdot {self.hdot!r}")
+
+    @property
+    def kernel(self) -> Kernel:
+        """The kernel function."""
+        return get_kernel(self.kernel_name)
+
+
+@dataclass
+class BarrierOutput:
+    """Result of evaluating a barrier on ``N`` observations."""
+
+    reward: Array
+    """Total shaping reward ``sum_terms weight * (dh/dt + gamma * h)`` (times dt if scaled). Shape: ``[N]``."""
+    terms: dict[str, Array]
+    """Each term's contribution to ``reward`` (they sum to it). Shape: ``[N]`` each."""
+    h: dict[str, Array]
+    """Each term's barrier value ``h(s)``. Shape: ``[N]`` each."""
+
+    @property
+    def h_total(self) -> Array:
+        """Sum of ``h`` over terms. Shape: ``[N]``."""
+        return sum(self.h.values())
+
+
+def _index(indices: tuple[int, ...]) -> slice | np.ndarray:
+    """A slice when the indices are contiguous (a view, no gather), else an index array."""
+    if all(b - a == 1 for a, b in zip(indices, indices[1:], strict=False)):
+        return slice(indices[0], indices[-1] + 1)
+    return np.asarray(indices, dtype=np.int64)
+
+
+@dataclass
+class _TermConstants:
+    """One term's constants in one array namespace / device / dtype."""
+
+    kernel: Kernel
+    lower: Array
+    upper: Array
+    pos: slice | Array
+    vel: slice | Array | None
+    offset: Array | None
+    inv_scale: Array | None
+    inv_velocity_scale: Array | None
+
+
+@dataclass
+class Barrier:
+    """A compiled set of barrier terms.
+
+    Example:
+        >>> import numpy as np
+        >>> term = BarrierTerm(name="pole", kernel_name="quadratic", params={"a": 1.0}, entry_names=("theta",),
+        ...                    obs_indices=(2,), velocity_indices=(3,), lower=(-0.2,), upper=(0.2,))
+        >>> barrier = Barrier(terms=(term,), dt=0.02)
+        >>> out = barrier(np.array([[0.0, 0.0, 0.1, 0.5]]))
+        >>> round(float(out.reward[0]), 4)  # -2 a theta omega + a (phi^2 - theta^2)
+        -0.07
+    """
+
+    terms: tuple[BarrierTerm, ...]
+    """The terms, in spec order."""
+    dt: float
+    """Control period (seconds), for finite differences and ``scale_by_dt``."""
+    scale_by_dt: bool = False
+    """Multiply every term by ``dt``."""
+    check_nan: bool = True
+    """Raise :class:`BarrierNaNError` naming the entry when a constrained state entry is NaN."""
+    _cache: dict[tuple[str, str, str], list[_TermConstants]] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.terms:
+            raise ValueError("a barrier needs at least one term")
+        if not (self.dt > 0 and math.isfinite(self.dt)):
+            raise ValueError(f"dt must be a positive finite number, got {self.dt}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Term names, in order."""
+        return tuple(t.name for t in self.terms)
+
+    @property
+    def needs_previous(self) -> bool:
+        """Whether any term uses finite differences (the caller must pass ``prev_obs``)."""
+        return any(t.hdot == "finite_difference" for t in self.terms)
+
+    @property
+    def max_index(self) -> int:
+        """Largest observation index any term reads."""
+        return max(max(t.obs_indices + (t.velocity_indices or ())) for t in self.terms)
+
+    def _constants(self, obs: Array) -> list[_TermConstants]:
+        xp = array_namespace(obs)
+        key = (xp.__name__, str(device(obs)), str(obs.dtype))
+        cached = self._cache.get(key)
+        if cached is not None:
+            return cached
+
+        def const(values: tuple[float, ...] | None) -> Array | None:
+            if values is None:
+                return None
+            return xp.asarray(values, dtype=obs.dtype, device=device(obs))
+
+        def index(values: tuple[int, ...] | None) -> slice | Array | None:
+            if values is None:
+                return None
+            idx = _index(values)
+            if isinstance(idx, slice) or not is_torch_array(obs):
+                return idx
+            return xp.asarray(idx, device=device(obs))
+
+        def inverse(values: tuple[float, ...] | None) -> Array | None:
+            if values is None or all(v == 1.0 for v in values):
+                return None
+            return const(tuple(1.0 / v for v in values))
+
+        built = [
+            _TermConstants(
+                kernel=t.kernel,
+                lower=const(t.lower),
+                upper=const(t.upper),
+                pos=index(t.obs_indices),
+                vel=index(t.velocity_indices),
+                offset=const(t.obs_offset) if t.obs_offset and any(t.obs_offset) else None,
+                inv_scale=inverse(t.obs_scale),
+                inv_velocity_scale=inverse(t.velocity_scale),
+            )
+            for t in self.terms
+        ]
+        self._cache[key] = built
+        return built
+
+    def _physical(self, obs: Array, c: _TermConstants) -> Array:
+        s = obs[:, c.pos]
+        if c.inv_scale is not None:
+            s = s * c.inv_scale
+        if c.offset is not None:
+            s = s + c.offset
+        return s
+
+    def __call__(self, obs: Array, prev_obs: Array | None = None) -> BarrierOutput:
+        """Evaluate every term.
+
+        Args:
+            obs: Observations after the step. Shape: ``[N, obs_dim]``; NumPy or torch, any device.
+            prev_obs: Observations before the step, for finite-difference terms. Shape: ``[N, obs_dim]``.
+                ``None`` at episode start (those terms then contribute no ``dh/dt``).
+
+        Returns:
+            The total, per-term rewards and per-term ``h``, each of shape ``[N]``, in the namespace of ``obs``.
+
+        Raises:
+            BarrierNaNError: A constrained entry (or its rate) is NaN, with the entry's name and env index.
+        """
+        xp = array_namespace(obs)
+        if not xp.isdtype(obs.dtype, "real floating"):
+            obs = xp.astype(obs, xp.float64)
+        constants = self._constants(obs)
+        scale = self.dt if self.scale_by_dt else 1.0
+        terms: dict[str, Array] = {}
+        hs: dict[str, Array] = {}
+        total = None
+        for term, c in zip(self.terms, constants, strict=True):
+            s = self._physical(obs, c)
+            h_entries, dh_ds = c.kernel(s, c.lower, c.upper, **term.params)
+            h = xp.sum(h_entries, axis=-1)
+            r = term.gamma * h
+            rate = self._rate(term, c, obs, prev_obs, s)
+            if rate is not None:
+                r = r + xp.sum(dh_ds * xp.clip(rate, -term.max_rate, term.max_rate), axis=-1)
+            r = r * (term.weight * scale)
+            terms[term.name] = r
+            hs[term.name] = h
+            total = r if total is None else total + r
+        if self.check_nan and bool(xp.any(xp.isnan(total))):
+            self._raise_nan(obs, prev_obs)
+        return BarrierOutput(reward=total, terms=terms, h=hs)
+
+    def _rate(
+        self, term: BarrierTerm, c: _TermConstants, obs: Array, prev_obs: Array | None, s: Array
+    ) -> Array | None:
+        if term.hdot == "analytic":
+            rate = obs[:, c.vel]
+            return rate * c.inv_velocity_scale if c.inv_velocity_scale is not None else rate
+        if term.hdot == "finite_difference" and prev_obs is not None:
+            xp = array_namespace(obs)
+            if not xp.isdtype(prev_obs.dtype, "real floating"):
+                prev_obs = xp.astype(prev_obs, obs.dtype)
+            clip = _FINITE_DIFFERENCE_CLIP
+            s_prev = self._physical(prev_obs, c)
+            return (xp.clip(s, -clip, clip) - xp.clip(s_prev, -clip, clip)) / self.dt
+        return None
+
+    def _raise_nan(self, obs: Array, prev_obs: Array | None) -> None:
+        """Find the first NaN among the constrained entries and name it."""
+        values = np.asarray(obs.detach().cpu() if is_torch_array(obs) else obs)
+        prev = None
+        if prev_obs is not None:
+            prev = np.asarray(prev_obs.detach().cpu() if is_torch_array(prev_obs) else prev_obs)
+        for term in self.terms:
+            sources = [("state", values, term.obs_indices)]
+            if term.hdot == "analytic":
+                sources.append(("rate", values, term.velocity_indices))
+            elif term.hdot == "finite_difference" and prev is not None:
+                sources.append(("previous state", prev, term.obs_indices))
+            for what, array, indices in sources:
+                bad = np.isnan(array[:, list(indices)])
+                if bad.any():
+                    env, entry = (int(i) for i in np.argwhere(bad)[0])
+                    raise BarrierNaNError(
+                        f"NaN in the {what} of entry '{term.entry_names[entry]}' (observation index "
+                        f"{indices[entry]}) of env {env}, {int(bad.sum())} NaN value(s) in all, in barrier "
+                        f"'{term.name}'",
+                        fix="the environment produced a NaN observation; check its physics (time step, "
+                        "actuator limits) or the policy's actions for NaN",
+                    )
+        raise BarrierNaNError(
+            "the barrier reward is NaN although no constrained entry is NaN",
+            fix="check the kernel parameters (a custom kernel may return NaN)",
+        )

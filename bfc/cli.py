@@ -1,0 +1,139 @@
+"""The ``bfc`` command line. Thin: parse, call one library function per command, print.
+
+Any :class:`bfc.errors.BfcError` (bad spec, missing file, unknown joint, ...) is printed as one
+paragraph on stderr with exit code 2, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from functools import wraps
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+import typer
+
+from bfc.errors import BfcError
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    name="bfc",
+    help="Compile barrier-function reward shaping specs (Nilaksh et al., ICRA 2024) into env rewards.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+inspect_app = typer.Typer(help="Inspect robots and models.", no_args_is_help=True)
+app.add_typer(inspect_app, name="inspect")
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _console(stderr: bool = False) -> Any:  # noqa: ANN401 - rich.console.Console
+    from rich.console import Console
+
+    return Console(stderr=stderr, soft_wrap=False, width=160 if not sys.stdout.isatty() else None)
+
+
+def _user_errors(fn: F) -> F:
+    """Turn BfcError into a one-paragraph message and exit code 2."""
+
+    @wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:  # noqa: ANN401
+        try:
+            return fn(*args, **kwargs)
+        except BfcError as e:
+            typer.echo(f"error: {e.paragraph()}", err=True)
+            raise typer.Exit(code=2) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+@app.command("compile")
+@_user_errors
+def compile_command(
+    spec: Annotated[Path, typer.Argument(help="Spec YAML file.")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Lock file to write (default: SPEC.lock.json beside it).")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the resolved spec as JSON on stdout.")] = False,
+    no_lock: Annotated[bool, typer.Option("--no-lock", help="Validate and print only; write no lock file.")] = False,
+) -> None:
+    """Validate, resolve and compile SPEC; print a summary and write its lock file."""
+    from bfc.compiler import compile_spec, default_lock_path, write_lock
+    from bfc.compiler.summary import render_summary
+
+    compiled = compile_spec(spec)
+    lock_path = None
+    if not no_lock:
+        lock_path = write_lock(compiled.resolved, output or default_lock_path(spec))
+    if as_json:
+        typer.echo(json.dumps(compiled.resolved.lock(), indent=2))
+    else:
+        _console().print(render_summary(compiled.resolved, str(lock_path) if lock_path else None))
+
+
+@app.command("schema")
+@_user_errors
+def schema_command() -> None:
+    """Print the JSON Schema of a spec file (for editor completion)."""
+    from bfc.spec import spec_json_schema
+
+    typer.echo(json.dumps(spec_json_schema(), indent=2))
+
+
+@inspect_app.command("bounds")
+@_user_errors
+def inspect_bounds_command(
+    model: Annotated[str, typer.Argument(help="A URDF path, an MJCF path, or a Gymnasium env id.")],
+    compare: Annotated[
+        str | None, typer.Option("--compare", help="A second source to show side by side, differences marked.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON list, one object per joint.")] = False,
+    keyframe: Annotated[str | None, typer.Option("--keyframe", help="MJCF keyframe for the nominal pose.")] = None,
+) -> None:
+    """Show the joint limits, nominal pose and observation indices of MODEL."""
+    from bfc.robot import (
+        compare_descriptions,
+        descriptions_to_json,
+        load_robot,
+        render_bounds_table,
+        render_comparison_table,
+    )
+
+    first = load_robot(model, keyframe=keyframe)
+    if compare is None:
+        if as_json:
+            typer.echo(json.dumps(descriptions_to_json(first), indent=2))
+        else:
+            _console().print(render_bounds_table(first))
+        return
+    second = load_robot(compare)
+    if as_json:
+        rows = [row.to_dict() for row in compare_descriptions(first, second)]
+        typer.echo(json.dumps(rows, indent=2))
+    else:
+        _console().print(render_comparison_table(first, second))
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", help="Print the bfc version and exit.")] = False,
+) -> None:
+    if version:
+        from bfc import __version__
+
+        typer.echo(f"bfc {__version__}")
+        raise typer.Exit()
+
+
+def main() -> None:
+    """Entry point of the ``bfc`` script."""
+    app()
+
+
+if __name__ == "__main__":
+    main()

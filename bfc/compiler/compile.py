@@ -1,0 +1,75 @@
+"""Compile a resolved spec into a :class:`bfc.barrier.Barrier`, and the one-call ``compile_spec``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from bfc.barrier.compiled import Barrier, BarrierTerm
+from bfc.compiler.resolve import resolve_spec
+from bfc.compiler.resolved import ResolvedSpec
+from bfc.spec.load import LoadedSpec, load_spec
+
+__all__ = ["CompiledSpec", "compile_barrier", "compile_spec"]
+
+
+def compile_barrier(resolved: ResolvedSpec, check_nan: bool = True) -> Barrier:
+    """Lay out a resolved spec's barriers as batched constants.
+
+    Args:
+        resolved: The resolved spec.
+        check_nan: Raise on NaN in constrained entries (default on, as rsl_rl's ``check_nan``).
+
+    Returns:
+        The compiled barrier, evaluable on ``[N, obs_dim]`` NumPy or torch observations.
+    """
+    terms = []
+    for b in resolved.barriers:
+        entries = b.entries
+
+        def column(name: str, entries: list = entries) -> tuple[float, ...]:
+            return tuple(float(getattr(e, name)) for e in entries)
+
+        terms.append(
+            BarrierTerm(
+                name=b.name,
+                kernel_name=b.kernel,
+                params=dict(b.params),
+                entry_names=tuple(e.name for e in entries),
+                obs_indices=tuple(e.obs_index for e in entries),
+                velocity_indices=tuple(e.velocity_index for e in entries) if b.hdot == "analytic" else None,
+                lower=column("lower"),
+                upper=column("upper"),
+                gamma=b.gamma,
+                weight=b.weight,
+                hdot=b.hdot,
+                obs_offset=column("obs_offset"),
+                obs_scale=column("obs_scale"),
+                velocity_scale=column("velocity_scale"),
+                max_rate=b.max_rate,
+            )
+        )
+    return Barrier(terms=tuple(terms), dt=resolved.dt, scale_by_dt=resolved.scale_by_dt, check_nan=check_nan)
+
+
+@dataclass(frozen=True)
+class CompiledSpec:
+    """A spec taken through every stage: loaded, resolved, compiled."""
+
+    loaded: LoadedSpec
+    """The spec as written and validated."""
+    resolved: ResolvedSpec
+    """Bounds, indices and parameters made explicit."""
+    barrier: Barrier
+    """The compiled barrier."""
+
+
+def compile_spec(spec: str | Path | LoadedSpec) -> CompiledSpec:
+    """Load (if given a path), resolve and compile a spec.
+
+    Raises:
+        BfcSpecError: Any problem with the spec, its env or its robot.
+    """
+    loaded = spec if isinstance(spec, LoadedSpec) else load_spec(spec)
+    resolved = resolve_spec(loaded)
+    return CompiledSpec(loaded=loaded, resolved=resolved, barrier=compile_barrier(resolved))

@@ -1,0 +1,152 @@
+"""What the resolver needs to know about an env: observation size, control period, joint layout.
+
+For Gymnasium MuJoCo envs the joint layout (which observation entry holds which joint's position and
+velocity) is probed from the env itself (see :func:`bfc.robot.describe_env`), never typed by hand. An
+env of our own declares it through a ``bfc_env_info()`` method returning :class:`EnvInfo`.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bfc.errors import BfcSpecError
+from bfc.robot import RobotDescription
+from bfc.spec.models import EnvSpec
+
+__all__ = ["EnvInfo", "JointSlot", "make_gym_env", "probe_env"]
+
+
+@dataclass(frozen=True)
+class JointSlot:
+    """Where a joint appears in the observation: ``obs = scale * (q - offset)``, ``obs_vel = vel_scale * qd``."""
+
+    obs_index: int
+    """Observation index of the joint's position."""
+    obs_vel_index: int | None = None
+    """Observation index of its velocity, when observed."""
+    offset: float = 0.0
+    """Offset subtracted before scaling (e.g. the default pose)."""
+    scale: float = 1.0
+    """Scale applied to the position."""
+    vel_scale: float = 1.0
+    """Scale applied to the velocity."""
+
+
+@dataclass(frozen=True)
+class EnvInfo:
+    """Static facts about an env that resolution needs."""
+
+    env_id: str
+    """The env id."""
+    obs_dim: int
+    """Length of the (flat) observation."""
+    dt: float | None
+    """Control period in seconds, when the env knows it."""
+    dt_source: str
+    """Where ``dt`` came from (``env.unwrapped.dt``, ...)."""
+    joints: Mapping[str, JointSlot] = field(default_factory=dict)
+    """Observation slots of named joints."""
+    description: RobotDescription | None = None
+    """The env's own robot model (joint limits and nominal pose), when it has one."""
+    obs_names: tuple[str, ...] | None = None
+    """Names of the observation entries, when the env documents them."""
+    reset_obs: tuple[float, ...] | None = None
+    """Observation after ``reset(seed=0)``, used as the nominal value of raw indices."""
+
+
+def _unknown_env_error(env_id: str, known: list[str]) -> BfcSpecError:
+    close = difflib.get_close_matches(env_id, known, n=3, cutoff=0.5)
+    hint = f"did you mean {', '.join(close)}?" if close else "use a Gymnasium id such as HalfCheetah-v5 or a bfc/ env"
+    return BfcSpecError(f"unknown env id {env_id!r}", field="env.id", fix=hint)
+
+
+def make_gym_env(env_spec: EnvSpec, **overrides: Any) -> Any:  # noqa: ANN401 - a gymnasium.Env
+    """Build the Gymnasium env a spec names (bfc envs are registered on import of :mod:`bfc.envs`).
+
+    Raises:
+        BfcSpecError: Unknown id, or the constructor rejected the kwargs.
+    """
+    import gymnasium as gym
+
+    import bfc.envs  # noqa: F401 - registers bfc/ envs
+
+    if env_spec.id not in gym.registry:
+        raise _unknown_env_error(env_spec.id, list(gym.registry))
+    kwargs = {**env_spec.kwargs, **overrides}
+    try:
+        return gym.make(env_spec.id, **kwargs)
+    except (TypeError, ValueError) as e:
+        raise BfcSpecError(
+            f"cannot build env {env_spec.id!r} with kwargs {kwargs} ({e})",
+            field="env.kwargs",
+            fix="check the keyword arguments against the env's constructor",
+        ) from e
+    except gym.error.Error as e:
+        raise BfcSpecError(f"cannot build env {env_spec.id!r} ({e})", field="env.id", fix="check the env id") from e
+
+
+def _gym_dt(env: Any) -> tuple[float | None, str]:  # noqa: ANN401
+    unwrapped = env.unwrapped
+    for attr in ("dt", "tau"):
+        value = getattr(unwrapped, attr, None)
+        if isinstance(value, int | float) and value > 0:
+            return float(value), f"env.unwrapped.{attr}"
+    return None, "unknown"
+
+
+def probe_env(env_spec: EnvSpec) -> EnvInfo:
+    """Build the env once and read what resolution needs.
+
+    Raises:
+        BfcSpecError: The env cannot be built or has a non-flat observation space.
+    """
+    from bfc.envs.registry import batched_env_ids, make_batched_env
+
+    if env_spec.id in batched_env_ids():
+        env = make_batched_env(env_spec, num_envs=1)
+        try:
+            return env.bfc_env_info()
+        finally:
+            close = getattr(env, "close", None)
+            if close is not None:
+                close()
+
+    env = make_gym_env(env_spec)
+    try:
+        shape = env.observation_space.shape
+        if shape is None or len(shape) != 1:
+            raise BfcSpecError(
+                f"env {env_spec.id!r} has observation space {env.observation_space}; bfc needs a flat Box",
+                field="env.id",
+                fix="flatten the observation (gymnasium.wrappers.FlattenObservation) in an env of your own",
+            )
+        own_info = getattr(env.unwrapped, "bfc_env_info", None)
+        if callable(own_info):
+            return own_info()
+        dt, dt_source = _gym_dt(env)
+        description = None
+        joints: dict[str, JointSlot] = {}
+        if hasattr(env.unwrapped, "model") and hasattr(env.unwrapped, "data"):
+            from bfc.robot import describe_env
+
+            description = describe_env(env)
+            for joint in description.joints:
+                if joint.obs_index is not None:
+                    joints[joint.name] = JointSlot(obs_index=joint.obs_index, obs_vel_index=joint.obs_vel_index)
+        obs, _ = env.reset(seed=0)
+        return EnvInfo(
+            env_id=env_spec.id,
+            obs_dim=int(shape[0]),
+            dt=dt,
+            dt_source=dt_source,
+            joints=joints,
+            description=description,
+            reset_obs=tuple(float(v) for v in np.asarray(obs, dtype=np.float64)),
+        )
+    finally:
+        env.close()

@@ -1,0 +1,353 @@
+"""Resolve a spec: read bounds from the robot, map joints to observation indices, check everything.
+
+Every problem found is collected first and reported together (one paragraph, each with its field
+path and fix), Isaac Lab ``_validate_cfg`` style, instead of failing on the first.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bfc import __version__
+from bfc.barrier.kernels import check_kernel_params, get_kernel
+from bfc.compiler.env_info import EnvInfo, probe_env
+from bfc.compiler.resolved import BoundProvenance, ResolvedBarrier, ResolvedEntry, ResolvedSpec
+from bfc.errors import BfcError, BfcSpecError
+from bfc.robot import JointLimits, RobotDescription, load_robot
+from bfc.spec.load import LoadedSpec
+from bfc.spec.models import (
+    BarrierSpec,
+    BoundsFromRobot,
+    CustomBarrierSpec,
+    ExponentialBarrierSpec,
+    QuadraticBarrierSpec,
+)
+
+__all__ = ["resolve_spec"]
+
+
+@dataclass
+class _Problems:
+    """Collects (field, message, fix) triples."""
+
+    items: list[tuple[str, str, str]] = field(default_factory=list)
+
+    def add(self, field_path: str, message: str, fix: str) -> None:
+        self.items.append((field_path, message, fix))
+
+    def raise_if_any(self, file: Path | None) -> None:
+        if not self.items:
+            return
+        if len(self.items) == 1:
+            ((path, message, fix),) = self.items
+            raise BfcSpecError(message, file=file, field=path, fix=fix)
+        listing = "; ".join(f"'{p}': {m} (fix: {f})" for p, m, f in self.items)
+        raise BfcSpecError(f"{len(self.items)} problems: {listing}", file=file)
+
+
+def _load_robot_description(loaded: LoadedSpec, info: EnvInfo) -> tuple[RobotDescription | None, str | None]:
+    robot = loaded.spec.robot
+    if robot is None:
+        return None, None
+    if robot == "env":
+        if info.description is None:
+            raise BfcSpecError(
+                f"'robot: env' but env {info.env_id!r} has no MuJoCo model to read joint limits from",
+                file=loaded.path,
+                field="robot",
+                fix="give explicit bounds and 'indices', or a URDF/MJCF path",
+            )
+        return info.description, info.env_id
+    try:
+        description = load_robot(robot, base_dir=loaded.base_dir, keyframe=loaded.spec.keyframe)
+    except BfcError as e:
+        raise BfcSpecError(
+            e.message, file=e.file or loaded.path, field=e.field or "robot", fix=e.fix
+        ) from e
+    return description, robot
+
+
+def _kernel_and_params(barrier: BarrierSpec, where: str, problems: _Problems) -> tuple[str, dict[str, float]]:
+    if isinstance(barrier, QuadraticBarrierSpec):
+        return "quadratic", {"a": barrier.delta.a, "max_excess": barrier.max_excess}
+    if isinstance(barrier, ExponentialBarrierSpec):
+        return "exponential", {"a": barrier.delta.a, "b": barrier.delta.b, "max_exponent": barrier.max_exponent}
+    assert isinstance(barrier, CustomBarrierSpec)
+    try:
+        kernel = get_kernel(barrier.kernel)
+    except BfcError as e:
+        problems.add(f"{where}.kernel", e.message, e.fix or "")
+        return barrier.kernel, dict(barrier.params)
+    for message in check_kernel_params(kernel, dict(barrier.params)):
+        problems.add(f"{where}.params", message, "give exactly the kernel's keyword parameters")
+    return barrier.kernel, dict(barrier.params)
+
+
+def _joint_entries(
+    barrier: BarrierSpec,
+    where: str,
+    description: RobotDescription,
+    robot_label: str,
+    info: EnvInfo,
+    problems: _Problems,
+) -> list[tuple[JointLimits, ResolvedEntry]] | None:
+    try:
+        joints = description.select(barrier.joints)
+    except BfcError as e:
+        problems.add(f"{where}.joints", e.message, e.fix or "name joints of the robot")
+        return None
+    missing = [j.name for j in joints if j.name not in info.joints]
+    if missing:
+        problems.add(
+            f"{where}.joints",
+            f"joints {missing} of {robot_label} are not in the observation of env {info.env_id!r} "
+            f"(observed joints: {sorted(info.joints) or 'none'})",
+            "constrain only observed joints, or use 'indices'",
+        )
+        return None
+    rows = []
+    for joint in joints:
+        slot = info.joints[joint.name]
+        rows.append(
+            (
+                joint,
+                ResolvedEntry(
+                    name=joint.name,
+                    obs_index=slot.obs_index,
+                    velocity_index=slot.obs_vel_index,
+                    obs_offset=slot.offset,
+                    obs_scale=slot.scale,
+                    velocity_scale=slot.vel_scale,
+                    lower=0.0,
+                    upper=0.0,
+                    provenance=BoundProvenance(source="spec"),
+                ),
+            )
+        )
+    return rows
+
+
+def _index_entries(barrier: BarrierSpec, where: str, info: EnvInfo, problems: _Problems) -> list[ResolvedEntry] | None:
+    indices = barrier.indices or []
+    velocities = barrier.velocity_indices
+    bad = [i for i in indices + (velocities or []) if i >= info.obs_dim]
+    if bad:
+        problems.add(
+            f"{where}.{'indices' if any(i >= info.obs_dim for i in indices) else 'velocity_indices'}",
+            f"observation indices {bad} are out of range: env {info.env_id!r} has {info.obs_dim} observation entries "
+            f"(0..{info.obs_dim - 1})",
+            "use indices below the observation size",
+        )
+        return None
+    names = info.obs_names
+    return [
+        ResolvedEntry(
+            name=names[i] if names else f"obs[{i}]",
+            obs_index=i,
+            velocity_index=velocities[k] if velocities else None,
+            lower=0.0,
+            upper=0.0,
+            nominal=info.reset_obs[i] if info.reset_obs else None,
+            nominal_source="env reset(seed=0) observation" if info.reset_obs else None,
+            provenance=BoundProvenance(source="spec"),
+        )
+        for k, i in enumerate(indices)
+    ]
+
+
+def _with_bounds(
+    barrier: BarrierSpec,
+    where: str,
+    entries: list[ResolvedEntry],
+    joints: list[JointLimits] | None,
+    robot_label: str | None,
+    robot_kind_nominal: str | None,
+    problems: _Problems,
+) -> list[ResolvedEntry] | None:
+    bounds = barrier.bounds
+    out = []
+    if isinstance(bounds, BoundsFromRobot):
+        assert joints is not None
+        for entry, joint in zip(entries, joints, strict=True):
+            if not joint.limited or joint.lower is None or joint.upper is None:
+                problems.add(
+                    f"{where}.bounds",
+                    f"joint '{joint.name}' ({joint.type}) of {robot_label} has no limits",
+                    "leave it out of 'joints' or give explicit bounds",
+                )
+                return None
+            try:
+                lower, upper = joint.soft_limits(bounds.soft_factor, bounds.margin)
+            except BfcError as e:
+                problems.add(f"{where}.bounds", e.message, e.fix or "reduce the margin")
+                return None
+            provenance = BoundProvenance(
+                source="robot",
+                file=robot_label,
+                joint=joint.name,
+                raw_lower=joint.raw_lower,
+                raw_upper=joint.raw_upper,
+                raw_unit=joint.raw_unit,
+                hard_lower=joint.lower,
+                hard_upper=joint.upper,
+                soft_factor=bounds.soft_factor,
+                margin=bounds.margin,
+            )
+            out.append(
+                entry.model_copy(
+                    update={
+                        "lower": lower,
+                        "upper": upper,
+                        "nominal": joint.nominal,
+                        "nominal_source": robot_kind_nominal,
+                        "provenance": provenance,
+                    }
+                )
+            )
+        return out
+    pairs = list(bounds)
+    if len(pairs) == 1:
+        pairs = pairs * len(entries)
+    if len(pairs) != len(entries):
+        problems.add(
+            f"{where}.bounds",
+            f"{len(pairs)} [min, max] pairs for {len(entries)} entries",
+            "give one pair per entry, or a single pair for all",
+        )
+        return None
+    for entry, joint, (lower, upper) in zip(entries, joints or [None] * len(entries), pairs, strict=True):
+        update = {"lower": float(lower), "upper": float(upper), "provenance": BoundProvenance(source="spec")}
+        if joint is not None:
+            update |= {"nominal": joint.nominal, "nominal_source": robot_kind_nominal}
+        out.append(entry.model_copy(update=update))
+    return out
+
+
+def _check_nominal(
+    barrier: BarrierSpec, where: str, entries: list[ResolvedEntry], problems: _Problems
+) -> tuple[list[ResolvedEntry], list[str]]:
+    checked, outside = [], []
+    for entry in entries:
+        inside = None if entry.nominal is None else bool(entry.lower < entry.nominal < entry.upper)
+        checked.append(entry.model_copy(update={"nominal_inside": inside}))
+        if inside is False:
+            outside.append(f"{entry.name} = {entry.nominal:.4g} not in [{entry.lower:.4g}, {entry.upper:.4g}]")
+    warnings = []
+    if outside:
+        message = (
+            f"the nominal pose lies outside the bounds for {len(outside)} entr{'y' if len(outside) == 1 else 'ies'} "
+            f"({'; '.join(outside)}), so the barrier punishes the robot's default state"
+        )
+        if barrier.nominal_check == "error":
+            problems.add(
+                f"{where}.bounds",
+                message,
+                "widen the bounds (soft_factor, margin or explicit values), drop those entries, or set "
+                "nominal_check: warn if the env really starts there",
+            )
+        elif barrier.nominal_check == "warn":
+            warnings.append(message)
+    return checked, warnings
+
+
+def _resolve_barrier(
+    barrier: BarrierSpec,
+    index: int,
+    info: EnvInfo,
+    description: RobotDescription | None,
+    robot_label: str | None,
+    problems: _Problems,
+) -> ResolvedBarrier | None:
+    where = f"barriers.{index}"
+    kernel, params = _kernel_and_params(barrier, where, problems)
+    joints: list[JointLimits] | None = None
+    if barrier.joints is not None:
+        assert description is not None and robot_label is not None
+        rows = _joint_entries(barrier, where, description, robot_label, info, problems)
+        if rows is None:
+            return None
+        joints = [j for j, _ in rows]
+        entries = [e for _, e in rows]
+    else:
+        entries = _index_entries(barrier, where, info, problems)
+        if entries is None:
+            return None
+    if barrier.hdot == "analytic":
+        no_rate = [e.name for e in entries if e.velocity_index is None]
+        if no_rate:
+            fix = (
+                "name the rates in 'velocity_indices', or use hdot: finite_difference"
+                if barrier.indices is not None
+                else "use hdot: finite_difference (the env does not observe these joints' velocities)"
+            )
+            problems.add(f"{where}.hdot", f"hdot: analytic needs a velocity entry for {no_rate}", fix)
+            return None
+    nominal_label = description.nominal_source if description is not None else None
+    bounded = _with_bounds(barrier, where, entries, joints, robot_label, nominal_label, problems)
+    if bounded is None:
+        return None
+    checked, warnings = _check_nominal(barrier, where, bounded, problems)
+    return ResolvedBarrier(
+        name=barrier.name,
+        kernel=kernel,
+        params=params,
+        gamma=barrier.gamma,
+        weight=barrier.weight,
+        hdot=barrier.hdot,
+        max_rate=barrier.max_rate,
+        entries=checked,
+        warnings=warnings,
+    )
+
+
+def _relative_label(robot: str | None, base_dir: Path) -> str | None:
+    if robot is None or robot == "env":
+        return robot
+    return os.path.normpath(robot) if not Path(robot).is_absolute() else str(Path(robot))
+
+
+def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
+    """Resolve a loaded spec against its env and robot.
+
+    Args:
+        loaded: A validated spec (see :func:`bfc.spec.load_spec`).
+
+    Returns:
+        The frozen resolved spec.
+
+    Raises:
+        BfcSpecError: Every problem found (unknown joint, index out of range, nominal pose outside, ...).
+    """
+    spec = loaded.spec
+    try:
+        info = probe_env(spec.env)
+    except BfcError as e:
+        raise BfcSpecError(e.message, file=loaded.path, field=e.field or "env", fix=e.fix) from e
+    description, robot_label = _load_robot_description(loaded, info)
+    problems = _Problems()
+    dt = spec.env.dt or info.dt
+    if dt is None:
+        problems.add("env.dt", f"env {info.env_id!r} does not say its control period", "set env.dt in seconds")
+    barriers = []
+    for i, barrier in enumerate(spec.barriers):
+        resolved = _resolve_barrier(barrier, i, info, description, robot_label, problems)
+        if resolved is not None:
+            barriers.append(resolved)
+    problems.raise_if_any(loaded.path)
+    return ResolvedSpec(
+        bfc_version=__version__,
+        spec_file=loaded.path.name if loaded.path is not None else None,
+        spec_sha256=hashlib.sha256(loaded.text.encode()).hexdigest(),
+        env=spec.env,
+        obs_dim=info.obs_dim,
+        dt=float(dt),
+        dt_source="spec env.dt" if spec.env.dt else info.dt_source,
+        robot=_relative_label(robot_label, loaded.base_dir),
+        robot_kind=description.kind if description is not None else None,
+        scale_by_dt=spec.scale_by_dt,
+        barriers=barriers,
+        trainer=spec.trainer,
+    )

@@ -1,0 +1,94 @@
+"""The resolved spec: every bound, index and parameter made explicit, with where it came from.
+
+It is what ``bfc compile`` writes to the lock file (with a content hash) and what every later stage
+(inject, train, deploy) reads; nothing downstream goes back to the user's YAML.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from bfc.spec.models import EnvSpec
+
+__all__ = ["BoundProvenance", "ResolvedBarrier", "ResolvedEntry", "ResolvedSpec"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class BoundProvenance(_Model):
+    """Where one entry's bounds came from."""
+
+    source: Literal["robot", "spec"] = Field(description="Robot joint limits, or explicit bounds in the spec.")
+    file: str | None = Field(default=None, description="Robot file (relative to the spec) or env id.")
+    joint: str | None = Field(default=None, description="Joint the limit belongs to.")
+    raw_lower: float | None = Field(default=None, description="Lower limit as written in the file.")
+    raw_upper: float | None = Field(default=None, description="Upper limit as written in the file.")
+    raw_unit: str | None = Field(default=None, description="Unit of the raw values (rad, deg, m).")
+    hard_lower: float | None = Field(default=None, description="Hard lower limit in rad or m.")
+    hard_upper: float | None = Field(default=None, description="Hard upper limit in rad or m.")
+    soft_factor: float = Field(default=1.0, description="Soft factor applied around the midpoint.")
+    margin: float = Field(default=0.0, description="Margin subtracted from each side after the soft factor.")
+
+
+class ResolvedEntry(_Model):
+    """One constrained state entry."""
+
+    name: str = Field(description="Joint name, or the observation entry's name / 'obs[i]'.")
+    obs_index: int = Field(description="Index of the entry in the observation.")
+    velocity_index: int | None = Field(default=None, description="Index of its rate in the observation.")
+    obs_offset: float = Field(default=0.0, description="physical = obs / obs_scale + obs_offset.")
+    obs_scale: float = Field(default=1.0, description="Scale the env applies to the position.")
+    velocity_scale: float = Field(default=1.0, description="Scale the env applies to the rate.")
+    lower: float = Field(description="Lower bound used by the barrier (physical units).")
+    upper: float = Field(description="Upper bound used by the barrier (physical units).")
+    nominal: float | None = Field(default=None, description="Nominal (default / reset) value of the entry.")
+    nominal_source: str | None = Field(default=None, description="Where the nominal value came from.")
+    nominal_inside: bool | None = Field(default=None, description="Whether the nominal value is inside.")
+    provenance: BoundProvenance
+
+
+class ResolvedBarrier(_Model):
+    """One barrier term with everything explicit."""
+
+    name: str
+    kernel: str = Field(description="Registered kernel name or 'module:function'.")
+    params: dict[str, float] = Field(description="Kernel keyword parameters, guards included.")
+    gamma: float
+    weight: float
+    hdot: Literal["analytic", "finite_difference", "none"]
+    max_rate: float
+    entries: list[ResolvedEntry]
+    warnings: list[str] = Field(default_factory=list, description="Problems reported but allowed by the spec.")
+
+
+class ResolvedSpec(_Model):
+    """A spec after resolution; serialised as the lock file."""
+
+    bfc_version: str
+    spec_file: str | None = Field(description="Spec file name as given (for humans).")
+    spec_sha256: str = Field(description="SHA-256 of the spec text as written.")
+    env: EnvSpec
+    obs_dim: int
+    dt: float
+    dt_source: str
+    robot: str | None
+    robot_kind: str | None
+    scale_by_dt: bool
+    barriers: list[ResolvedBarrier]
+    trainer: dict[str, Any] | None = None
+
+    def content_hash(self) -> str:
+        """SHA-256 of the resolved content (canonical JSON), independent of bfc version and file location."""
+        payload = self.model_dump(mode="json", exclude={"bfc_version", "spec_file"})
+        text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def lock(self) -> dict[str, Any]:
+        """The lock file's content: the resolved spec plus its hash."""
+        return {"hash": self.content_hash(), "resolved": self.model_dump(mode="json", by_alias=True)}

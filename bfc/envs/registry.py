@@ -1,0 +1,73 @@
+"""Registry of bfc's batched envs by id (``bfc/...``); each also gets a Gymnasium single-env view."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable
+from typing import Any
+
+from bfc.envs.batched import BatchedEnv
+from bfc.errors import BfcSpecError
+from bfc.spec.models import EnvSpec
+
+__all__ = ["batched_env_ids", "make_batched_env", "register_batched_env"]
+
+BatchedFactory = Callable[..., BatchedEnv]
+_BATCHED: dict[str, str] = {}
+
+
+def register_batched_env(env_id: str, entry_point: str) -> None:
+    """Register a batched env factory (``'module:Class'``, called as ``Class(num_envs=, device=, **kwargs)``).
+
+    Also registers ``env_id`` with Gymnasium as a single-env view, so ``gymnasium.make(env_id)`` works.
+    """
+    import gymnasium as gym
+
+    _BATCHED[env_id] = entry_point
+    if env_id not in gym.registry:
+        gym.register(
+            id=env_id,
+            entry_point="bfc.envs.single:SingleEnvView",
+            kwargs={"entry_point": entry_point},
+        )
+
+
+def batched_env_ids() -> list[str]:
+    """Ids of the registered batched envs."""
+    import bfc.envs  # noqa: F401 - registers the built-in envs
+
+    return sorted(_BATCHED)
+
+
+def resolve_entry_point(entry_point: str) -> BatchedFactory:
+    """Import ``'module:Class'``."""
+    import importlib
+
+    module_name, _, attr = entry_point.partition(":")
+    return getattr(importlib.import_module(module_name), attr)
+
+
+def make_batched_env(env_spec: EnvSpec, num_envs: int | None = None, device: str = "cpu", **overrides: Any) -> Any:  # noqa: ANN401
+    """Build a batched env from a spec's ``env`` section.
+
+    Raises:
+        BfcSpecError: Unknown id (with close matches) or bad kwargs.
+    """
+    ids = batched_env_ids()
+    if env_spec.id not in ids:
+        close = difflib.get_close_matches(env_spec.id, ids, n=3, cutoff=0.5)
+        raise BfcSpecError(
+            f"{env_spec.id!r} is not a batched bfc env; batched envs are {ids}",
+            field="env.id",
+            fix=f"did you mean {', '.join(close)}?" if close else "use one of those ids",
+        )
+    factory = resolve_entry_point(_BATCHED[env_spec.id])
+    kwargs = {**env_spec.kwargs, **overrides}
+    try:
+        return factory(num_envs=num_envs or env_spec.num_envs, device=device, **kwargs)
+    except TypeError as e:
+        raise BfcSpecError(
+            f"cannot build env {env_spec.id!r} with kwargs {kwargs} ({e})",
+            field="env.kwargs",
+            fix="check the keyword arguments against the env's constructor",
+        ) from e

@@ -1,0 +1,102 @@
+"""rsl-rl ``VecEnv`` adapter for bfc's batched torch envs, with the barrier added on the env's device.
+
+rsl-rl-lib 5.x conventions: ``get_observations()`` and ``step()`` return a ``TensorDict`` of observation
+groups (here one group, ``"policy"``); ``extras["time_outs"]`` flags time-outs for bootstrapping;
+``extras["log"]`` holds values to log, under keys containing ``"/"`` (logged as they are).
+
+Logged per step (means over envs): ``reward/vanilla``, ``reward/barrier``, ``reward/barrier/<name>``,
+``barrier/h/<name>``; per finished episode (bfc sums episodes itself, Isaac Lab style):
+``episode/reward_vanilla``, ``episode/reward_barrier``, ``episode/reward_barrier/<name>``,
+``episode/length``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from bfc.barrier.compiled import Barrier
+from bfc.envs.batched import BatchedEnv
+
+__all__ = ["RslRlVecEnv"]
+
+
+class RslRlVecEnv(VecEnv):
+    """A :class:`bfc.envs.batched.BatchedEnv` seen as an rsl-rl ``VecEnv``, reward shaped by ``barrier``.
+
+    Args:
+        env: The batched env.
+        barrier: Compiled barrier over the env's observation.
+        shaping: Add the barrier reward (True) or only log it (False).
+        cfg: Anything the runner should see as ``env.cfg``.
+    """
+
+    def __init__(self, env: BatchedEnv, barrier: Barrier, shaping: bool = True, cfg: dict | None = None) -> None:
+        if barrier.max_index >= env.num_obs:
+            raise ValueError(f"barrier reads observation index {barrier.max_index}, env has {env.num_obs} entries")
+        self.env = env
+        self.barrier = barrier
+        self.shaping = shaping
+        self.num_envs = env.num_envs
+        self.num_actions = env.num_actions
+        self.max_episode_length = env.max_episode_length
+        self.device = env.device
+        self.cfg = cfg or {}
+        self._obs = env.reset()
+        n = self.num_envs
+        self._episode_sums = {
+            key: torch.zeros(n, device=self.device)
+            for key in ["reward_vanilla", "reward_barrier", *[f"reward_barrier/{t}" for t in barrier.names]]
+        }
+
+    @property
+    def episode_length_buf(self) -> torch.Tensor:
+        """Steps since each env's last reset. Shape: ``[N]``."""
+        return self.env.episode_length_buf
+
+    @episode_length_buf.setter
+    def episode_length_buf(self, value: torch.Tensor) -> None:
+        # rsl-rl randomises episode lengths at start (init_at_random_ep_len); pass it through.
+        self.env.episode_length_buf = value
+
+    def _wrap(self, obs: torch.Tensor) -> TensorDict:
+        return TensorDict({"policy": obs}, batch_size=[self.num_envs], device=self.device)
+
+    def get_observations(self) -> TensorDict:
+        """Current observations, group ``"policy"`` of shape ``[N, num_obs]``."""
+        return self._wrap(self._obs)
+
+    def reset(self) -> TensorDict:
+        """Reset every env."""
+        self._obs = self.env.reset()
+        for value in self._episode_sums.values():
+            value.zero_()
+        return self._wrap(self._obs)
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
+        """Step, evaluate the barrier on the observation reached (before auto-reset), shape the reward."""
+        prev = self._obs
+        out = self.env.step(actions)
+        barrier = self.barrier(out.final_obs, prev if self.barrier.needs_previous else None)
+        vanilla = out.reward
+        reward = vanilla + barrier.reward if self.shaping else vanilla
+        dones = out.terminated | out.truncated
+
+        step_values = {"reward_vanilla": vanilla, "reward_barrier": barrier.reward}
+        step_values |= {f"reward_barrier/{k}": v for k, v in barrier.terms.items()}
+        for key, value in step_values.items():
+            self._episode_sums[key] += value
+        log: dict[str, Any] = {f"step/{k}": v.mean() for k, v in step_values.items()}
+        log |= {f"step/h/{k}": v.mean() for k, v in barrier.h.items()}
+        log |= {k if "/" in k else f"env/{k}": v.mean() if v.ndim else v for k, v in out.log.items()}
+        finished = torch.nonzero(dones).flatten()
+        if finished.numel():
+            for key, value in self._episode_sums.items():
+                log[f"episode/{key}"] = value[finished].clone()
+                value[finished] = 0.0
+        self._obs = out.obs
+        extras = {"time_outs": out.truncated, "log": log}
+        return self._wrap(out.obs), reward, dones, extras

@@ -1,0 +1,153 @@
+"""Evaluate a compiled barrier on one 1-D NumPy observation, cheaply.
+
+A single-env wrapper calls the barrier once per env step, where a bare MuJoCo step costs tens of
+microseconds; the general batched path spends most of its time in array-API dispatch on ``[1, D]``
+arrays. This evaluator precomputes per-term constants and uses a handful of in-place NumPy ufunc
+calls for the built-in kernels (and falls back to the general path for custom kernels or scaled
+observations). It returns exactly what :class:`bfc.barrier.Barrier` returns for ``obs[None]``
+(tested equal).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from bfc.barrier.compiled import _FINITE_DIFFERENCE_CLIP, Barrier, BarrierTerm
+
+__all__ = ["SingleObservationBarrier"]
+
+TermResult = tuple[float, float]  # (r_BF of the term, h of the term)
+TermFn = Callable[[np.ndarray, np.ndarray | None], TermResult]
+
+
+def _rate_fn(term: BarrierTerm, dt: float) -> Callable[[np.ndarray, np.ndarray | None], np.ndarray | None]:
+    idx = np.asarray(term.obs_indices, dtype=np.intp)
+    m = term.max_rate
+    if term.hdot == "analytic":
+        vidx = np.asarray(term.velocity_indices, dtype=np.intp)
+
+        def analytic(obs: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
+            v = obs.take(vidx)
+            np.minimum(v, m, out=v)
+            np.maximum(v, -m, out=v)
+            return v
+
+        return analytic
+    if term.hdot == "finite_difference":
+        c = _FINITE_DIFFERENCE_CLIP
+
+        def finite_difference(obs: np.ndarray, prev: np.ndarray | None) -> np.ndarray | None:
+            if prev is None:
+                return None
+            v = (np.clip(obs.take(idx), -c, c) - np.clip(prev.take(idx), -c, c)) / dt
+            np.minimum(v, m, out=v)
+            np.maximum(v, -m, out=v)
+            return v
+
+        return finite_difference
+    return lambda obs, prev: None
+
+
+def _exponential_fn(term: BarrierTerm, dt: float) -> TermFn:
+    a, b = float(term.params["a"]), float(term.params["b"])
+    max_exponent = float(term.params.get("max_exponent", 30.0))
+    d = len(term.obs_indices)
+    lower, upper = np.asarray(term.lower), np.asarray(term.upper)
+    # z[:D] = b (s - upper), z[D:] = b (lower - s): one gather, one multiply, one add.
+    idx2 = np.asarray(term.obs_indices * 2, dtype=np.intp)
+    sign = np.concatenate([np.full(d, b), np.full(d, -b)])
+    offset = np.concatenate([-b * upper, b * lower])
+    rate = _rate_fn(term, dt)
+    gamma, scale = term.gamma, term.weight
+
+    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+        z = obs.take(idx2)
+        np.multiply(z, sign, out=z)
+        np.add(z, offset, out=z)
+        np.minimum(z, max_exponent, out=z)
+        np.exp(z, out=z)
+        h = a * (d - float(z.sum()))
+        r = gamma * h
+        v = rate(obs, prev)
+        if v is not None:
+            e = z.reshape(2, d) @ v  # [e_hi . v, e_lo . v]
+            r += a * b * float(e[1] - e[0])
+        return r * scale, h
+
+    return evaluate
+
+
+def _quadratic_fn(term: BarrierTerm, dt: float) -> TermFn:
+    a = float(term.params["a"])
+    k = float(term.params.get("max_excess", 10.0))
+    lower, upper = np.asarray(term.lower), np.asarray(term.upper)
+    low_clip, high_clip = lower - k * (upper - lower), upper + k * (upper - lower)
+    idx = np.asarray(term.obs_indices, dtype=np.intp)
+    mid2 = lower + upper
+    rate = _rate_fn(term, dt)
+    gamma, scale = term.gamma, term.weight
+
+    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+        s = obs.take(idx)
+        np.maximum(s, low_clip, out=s)
+        np.minimum(s, high_clip, out=s)
+        h = a * float((s - upper) @ (lower - s))
+        r = gamma * h
+        v = rate(obs, prev)
+        if v is not None:
+            r += a * float((mid2 - 2.0 * s) @ v)
+        return r * scale, h
+
+    return evaluate
+
+
+def _general_fn(barrier: Barrier, term: BarrierTerm) -> TermFn:
+    one = Barrier(terms=(term,), dt=barrier.dt, scale_by_dt=False, check_nan=False)
+
+    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+        out = one(obs[None], None if prev is None else prev[None])
+        return float(out.reward[0]), float(out.h[term.name][0])
+
+    return evaluate
+
+
+class SingleObservationBarrier:
+    """``(obs [D_obs], prev_obs [D_obs] | None) -> (reward, [r_BF per term], [h per term])`` as Python floats."""
+
+    def __init__(self, barrier: Barrier) -> None:
+        self.barrier = barrier
+        self._scale = barrier.dt if barrier.scale_by_dt else 1.0
+        self._fns: list[TermFn] = []
+        for term in barrier.terms:
+            plain = not any(
+                v is not None and any(x != default for x in v)
+                for v, default in ((term.obs_offset, 0.0), (term.obs_scale, 1.0), (term.velocity_scale, 1.0))
+            )
+            if plain and term.kernel_name == "exponential":
+                self._fns.append(_exponential_fn(term, barrier.dt))
+            elif plain and term.kernel_name == "quadratic":
+                self._fns.append(_quadratic_fn(term, barrier.dt))
+            else:
+                self._fns.append(_general_fn(barrier, term))
+
+    def __call__(self, obs: np.ndarray, prev: np.ndarray | None = None) -> tuple[float, list[float], list[float]]:
+        """Evaluate every term on one observation.
+
+        Raises:
+            BarrierNaNError: A constrained entry is NaN (named by the general path's check).
+        """
+        obs = np.asarray(obs, dtype=np.float64)
+        terms, hs = [], []
+        total = 0.0
+        for fn in self._fns:
+            r, h = fn(obs, prev)
+            r *= self._scale
+            terms.append(r)
+            hs.append(h)
+            total += r
+        if self.barrier.check_nan and math.isnan(total):
+            self.barrier(obs[None], None if prev is None else prev[None])  # raises, naming the entry
+        return total, terms, hs

@@ -1,0 +1,219 @@
+"""Pydantic models of a bfc spec file (the YAML a user writes).
+
+The models are frozen and forbid unknown keys; every field has a description, which feeds
+``bfc schema`` (JSON Schema for editor completion). Derived values (bounds, indices) never live
+here: they belong to the resolved spec (:mod:`bfc.resolve`).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+__all__ = [
+    "BarrierSpec",
+    "BoundsFromRobot",
+    "CustomBarrierSpec",
+    "EnvSpec",
+    "ExponentialBarrierSpec",
+    "ExponentialDelta",
+    "QuadraticBarrierSpec",
+    "QuadraticDelta",
+    "Spec",
+]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class EnvSpec(_Model):
+    """The environment the barrier is injected into."""
+
+    id: str = Field(description="A Gymnasium id (HalfCheetah-v5, CartPole-v1, ...) or a bfc env (bfc/...).")
+    kwargs: dict[str, Any] = Field(default_factory=dict, description="Keyword arguments for the env constructor.")
+    num_envs: int = Field(default=1, ge=1, description="Number of parallel envs for vector and batched envs.")
+    dt: float | None = Field(
+        default=None,
+        gt=0,
+        description="Control period in seconds. Taken from the env (env.unwrapped.dt or .tau) when omitted.",
+    )
+
+
+class BoundsFromRobot(_Model):
+    """Bounds read from the robot description's joint limits."""
+
+    from_: Literal["robot"] = Field(alias="from", description="Take bounds from the robot's joint limits.")
+    soft_factor: float = Field(
+        default=1.0,
+        gt=0,
+        le=1.0,
+        description="Soft limits = mid +/- soft_factor * half_range (centred on the midpoint, not on zero).",
+    )
+    margin: float = Field(
+        default=0.0,
+        description="Shrink each soft limit by this much (radians or metres) after soft_factor; negative widens.",
+    )
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+
+ExplicitBounds = list[tuple[float, float]]
+"""One ``[min, max]`` pair per constrained entry, or a single pair broadcast to every entry."""
+
+
+class QuadraticDelta(_Model):
+    """Parameters of the quadratic barrier."""
+
+    a: float = Field(gt=0, description="Scale delta_a of h_quad = sum da * (s - max) * (min - s).")
+
+
+class ExponentialDelta(_Model):
+    """Parameters of the exponential barrier."""
+
+    a: float = Field(gt=0, description="Scale delta_a of h_exp = sum da * (1 - exp(db (s - max)) - exp(db (min - s))).")
+    b: float = Field(gt=0, description="Steepness delta_b of the exponential barrier.")
+
+
+class _BarrierCommon(_Model):
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", description="Name of the term in logs and info.")
+    joints: str | list[str] | None = Field(
+        default=None,
+        description="Joints to constrain: 'all', a name, or a list of names / globs ('*_thigh_joint'). "
+        "bfc maps them to observation indices from the model's qpos/qvel addresses.",
+    )
+    indices: list[int] | None = Field(default=None, description="Observation indices to constrain (instead of joints).")
+    velocity_indices: list[int] | None = Field(
+        default=None,
+        description="Observation indices of the rates of `indices`, needed for hdot: analytic.",
+    )
+    bounds: BoundsFromRobot | ExplicitBounds = Field(
+        description="{from: robot, soft_factor, margin}, or explicit [[min, max], ...] per entry (or one pair)."
+    )
+    gamma: float = Field(default=1.0, gt=0, description="Weight gamma of h in r_BF = dh/dt + gamma * h(s).")
+    weight: float = Field(default=1.0, ge=0, description="Multiplies this term's r_BF before it is added.")
+    hdot: Literal["analytic", "finite_difference", "none"] = Field(
+        default="analytic",
+        description="dh/dt from velocity entries of the state (analytic), from (s_t - s_{t-1}) / dt "
+        "(finite_difference, reset at episode start), or left out (none: r_BF = gamma * h).",
+    )
+    max_rate: float = Field(
+        default=1.0e4,
+        gt=0,
+        description="Rates ds/dt are clipped to +/- max_rate before dh/dt, so infinite states give finite rewards.",
+    )
+    nominal_check: Literal["error", "warn", "ignore"] = Field(
+        default="error",
+        description="What to do when the robot's nominal pose lies outside the bounds (a barrier that punishes "
+        "standing still).",
+    )
+
+    @model_validator(mode="after")
+    def _one_state_selector(self) -> _BarrierCommon:
+        if (self.joints is None) == (self.indices is None):
+            raise ValueError("give exactly one of 'joints' or 'indices'")
+        if self.velocity_indices is not None and self.indices is None:
+            raise ValueError("'velocity_indices' goes with 'indices'; for joints bfc finds velocities itself")
+        if self.indices is not None and self.velocity_indices is not None and len(self.velocity_indices) != len(
+            self.indices
+        ):
+            raise ValueError(
+                f"'velocity_indices' has {len(self.velocity_indices)} entries but 'indices' has {len(self.indices)}"
+            )
+        if isinstance(self.bounds, BoundsFromRobot) and self.joints is None:
+            raise ValueError("bounds 'from: robot' needs 'joints'; with 'indices' give explicit [[min, max], ...]")
+        if isinstance(self.bounds, list):
+            for i, (lo, hi) in enumerate(self.bounds):
+                if not lo < hi:
+                    raise ValueError(f"bounds[{i}] = [{lo}, {hi}]: min must be smaller than max")
+        return self
+
+    @field_validator("indices", "velocity_indices")
+    @classmethod
+    def _non_negative(cls, value: list[int] | None) -> list[int] | None:
+        if value is not None:
+            if not value:
+                raise ValueError("must not be empty")
+            if any(i < 0 for i in value):
+                raise ValueError("observation indices must be >= 0")
+            if len(set(value)) != len(value):
+                raise ValueError("indices must be distinct")
+        return value
+
+
+class QuadraticBarrierSpec(_BarrierCommon):
+    """h_quad(s) = sum_l da * (s_l - max_l) * (min_l - s_l): pulls toward the middle of the bounds."""
+
+    type: Literal["quadratic"] = Field(description="Barrier kernel.")
+    delta: QuadraticDelta = Field(description="Barrier parameters (a).")
+    max_excess: float = Field(
+        default=10.0,
+        gt=0,
+        description="The state is clipped to at most max_excess range widths outside the bounds before "
+        "evaluation, so huge or infinite states give finite rewards.",
+    )
+
+
+class ExponentialBarrierSpec(_BarrierCommon):
+    """h_exp(s) = sum_l da * (1 - exp(db (s_l - max_l)) - exp(db (min_l - s_l))): flat inside, steep outside."""
+
+    type: Literal["exponential"] = Field(description="Barrier kernel.")
+    delta: ExponentialDelta = Field(description="Barrier parameters (a, b).")
+    max_exponent: float = Field(
+        default=30.0,
+        gt=0,
+        le=80.0,
+        description="Exponents db * (s - max) are clipped to this value (exp(30) ~ 1e13) so rewards stay finite.",
+    )
+
+
+class CustomBarrierSpec(_BarrierCommon):
+    """A kernel registered with ``@register_kernel`` (or loaded as 'module:function')."""
+
+    type: Literal["custom"] = Field(description="Barrier kernel.")
+    kernel: str = Field(description="Registered kernel name, or 'package.module:function' to import one.")
+    params: dict[str, float] = Field(default_factory=dict, description="Keyword parameters of the kernel.")
+
+
+BarrierSpec = Annotated[
+    QuadraticBarrierSpec | ExponentialBarrierSpec | CustomBarrierSpec,
+    Field(discriminator="type"),
+]
+
+
+class Spec(_Model):
+    """A bfc spec: an env, where bounds come from, and the barrier terms to add to its reward."""
+
+    env: EnvSpec = Field(description="The environment; a bare string is taken as its id.")
+    robot: str | None = Field(
+        default=None,
+        description="Where joint bounds come from: a URDF or MJCF path (relative to the spec file), "
+        "'env' (the env's own MuJoCo model), or omitted when every barrier gives explicit bounds.",
+    )
+    keyframe: str | None = Field(default=None, description="MJCF keyframe used as the nominal pose (default qpos0).")
+    barriers: list[BarrierSpec] = Field(min_length=1, description="Barrier terms, each logged by name.")
+    scale_by_dt: bool = Field(
+        default=False,
+        description="Multiply r_BF by the control period dt (use when the task reward is scaled by dt).",
+    )
+    trainer: dict[str, Any] | None = Field(
+        default=None,
+        description="Trainer section, read by `bfc train` (validated there, not by `bfc compile`).",
+    )
+
+    @field_validator("env", mode="before")
+    @classmethod
+    def _env_from_string(cls, value: Any) -> Any:  # noqa: ANN401 - raw YAML
+        return {"id": value} if isinstance(value, str) else value
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> Spec:
+        names = [b.name for b in self.barriers]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ValueError(f"barrier names must be unique; repeated: {', '.join(dupes)}")
+        uses_robot = any(isinstance(b.bounds, BoundsFromRobot) or b.joints is not None for b in self.barriers)
+        if uses_robot and self.robot is None:
+            raise ValueError("a barrier uses 'joints' or 'bounds: {from: robot}' but 'robot' is not set")
+        return self

@@ -1,0 +1,13 @@
+# CartPole with an exponential barrier on the pole angle (Nilaksh et al., ICRA 2024, Sec. IV-A).
+# b * phi = 20 * 0.2095 = 4.19, so h(0) = a * (1 - 2 exp(-4.19)) = 0.97 a > 0: the barrier is flat
+# near the upright pole and steep near CartPole-v1's failure angle.
+env: CartPole-v1
+barriers:
+  - name: pole_angle
+    type: exponential
+    indices: [2]
+    velocity_indices: [3]
+    bounds: [[-0.2095, 0.2095]]
+    delta: {a: 1.0, b: 20.0}
+    gamma: 1.0
+    hdot: analytic

@@ -1,0 +1,18 @@
+# Ant-v5 with a quadratic barrier on every actuated joint angle, bounds
+# from the env's own MuJoCo model (jnt_range), mapped to observation indices by bfc from qpos/qvel addresses.
+# Ant-v5 starts with every ankle at 0 rad, outside the model's ankle ranges (30..70 deg in
+# magnitude): MuJoCo's soft joint limits push the ankles inside within the first steps. The bundle keeps
+# the model's ranges (they are what the simulator enforces) and downgrades the nominal-pose check to a
+# warning, which `bfc compile` prints; the first steps of each episode are penalised by the barrier.
+env: Ant-v5
+robot: env
+barriers:
+  - name: joint_angles
+    type: quadratic
+    joints: all
+    bounds: {from: robot, soft_factor: 1.0, margin: 0.0}
+    delta: {a: 0.1}
+    gamma: 1.0
+    hdot: analytic
+    nominal_check: warn
+trainer: {algo: sb3.td3}
