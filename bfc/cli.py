@@ -76,6 +76,36 @@ def compile_command(
         _console().print(render_summary(compiled.resolved, str(lock_path) if lock_path else None))
 
 
+@app.command("rollout")
+@_user_errors
+def rollout_command(
+    spec: Annotated[Path, typer.Argument(help="Spec YAML file.")],
+    steps: Annotated[int, typer.Option("--steps", min=1, help="Env steps to run.")] = 200,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the env and the random actions.")] = 0,
+    shaping: Annotated[bool, typer.Option("--shaping/--no-shaping", help="Add the barrier or only log it.")] = True,
+) -> None:
+    """Run SPEC's shaped env with random actions and print the sum of every reward term."""
+    from rich.table import Table
+
+    from bfc.inject.rollout import random_rollout
+
+    summary = random_rollout(spec, steps=steps, seed=seed, shaping=shaping)
+    mode = "on" if shaping else "off"
+    title = f"{spec}: {summary.steps} random steps, {summary.episodes} episode(s), shaping={mode}"
+    table = Table(title=title, title_justify="left")
+    table.add_column("term")
+    table.add_column("sum", justify="right")
+    table.add_column("per step", justify="right")
+    rows = [("reward (seen by the agent)", summary.reward), ("reward_vanilla", summary.reward_vanilla)]
+    rows += [("reward_barrier", summary.reward_barrier)]
+    rows += [(f"reward_barrier/{name}", value) for name, value in summary.terms.items()]
+    for name, value in rows:
+        table.add_row(name, f"{value:.4f}", f"{value / summary.steps:.4f}")
+    console = _console()
+    console.print(table)
+    console.print(f"min h = {summary.h_min:.4g}; steps with h < 0: {summary.steps_outside} of {summary.steps}")
+
+
 @app.command("schema")
 @_user_errors
 def schema_command() -> None:
@@ -119,15 +149,22 @@ def inspect_bounds_command(
         _console().print(render_comparison_table(first, second))
 
 
-@app.callback()
-def _root(
-    version: Annotated[bool, typer.Option("--version", help="Print the bfc version and exit.")] = False,
-) -> None:
-    if version:
+def _print_version(value: bool) -> None:
+    if value:
         from bfc import __version__
 
         typer.echo(f"bfc {__version__}")
         raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", help="Print the bfc version and exit.", callback=_print_version, is_eager=True),
+    ] = False,
+) -> None:
+    """Compile barrier-function reward shaping specs into env rewards."""
 
 
 def main() -> None:

@@ -68,8 +68,16 @@ class BarrierTerm:
     def __post_init__(self) -> None:
         d = len(self.obs_indices)
         lengths = {"entry_names": self.entry_names, "lower": self.lower, "upper": self.upper}
-        lengths |= {k: v for k, v in (("velocity_indices", self.velocity_indices), ("obs_offset", self.obs_offset),
-                    ("obs_scale", self.obs_scale), ("velocity_scale", self.velocity_scale)) if v is not None}
+        lengths |= {
+            k: v
+            for k, v in (
+                ("velocity_indices", self.velocity_indices),
+                ("obs_offset", self.obs_offset),
+                ("obs_scale", self.obs_scale),
+                ("velocity_scale", self.velocity_scale),
+            )
+            if v is not None
+        }
         for key, value in lengths.items():
             if len(value) != d:
                 raise ValueError(f"barrier term {self.name!r}: {key} has {len(value)} entries, obs_indices has {d}")
@@ -240,13 +248,13 @@ class Barrier:
         total = None
         for term, c in zip(self.terms, constants, strict=True):
             s = self._physical(obs, c)
-            h_entries, dh_ds = c.kernel(s, c.lower, c.upper, **term.params)
-            h = xp.sum(h_entries, axis=-1)
-            r = term.gamma * h
+            h, dh_ds = c.kernel(s, c.lower, c.upper, **term.params)
+            r = h if term.gamma == 1.0 else term.gamma * h
             rate = self._rate(term, c, obs, prev_obs, s)
             if rate is not None:
                 r = r + xp.sum(dh_ds * xp.clip(rate, -term.max_rate, term.max_rate), axis=-1)
-            r = r * (term.weight * scale)
+            if term.weight * scale != 1.0:  # skipping a multiply by one saves a pass over [N] on big batches
+                r = r * (term.weight * scale)
             terms[term.name] = r
             hs[term.name] = h
             total = r if total is None else total + r
@@ -254,9 +262,7 @@ class Barrier:
             self._raise_nan(obs, prev_obs)
         return BarrierOutput(reward=total, terms=terms, h=hs)
 
-    def _rate(
-        self, term: BarrierTerm, c: _TermConstants, obs: Array, prev_obs: Array | None, s: Array
-    ) -> Array | None:
+    def _rate(self, term: BarrierTerm, c: _TermConstants, obs: Array, prev_obs: Array | None, s: Array) -> Array | None:
         if term.hdot == "analytic":
             rate = obs[:, c.vel]
             return rate * c.inv_velocity_scale if c.inv_velocity_scale is not None else rate

@@ -1,9 +1,9 @@
 """Barrier kernels: pure batched functions, one array-API body for NumPy and torch.
 
 A kernel maps states ``s`` of shape ``[N, D]`` and bounds ``lower, upper`` of shape ``[D]`` to the
-per-entry barrier values ``h`` and their derivative ``dh/ds``, both ``[N, D]``. The barrier of a term
-is ``h.sum(-1)`` and ``dh/dt = (dh/ds * ds/dt).sum(-1)``. ``h > 0`` strictly inside the bounds and
-``h < 0`` outside (for the exponential kernel: inside when ``2 exp(-db * half_range) < 1``).
+barrier value ``h = sum_l h_l(s_l)`` of shape ``[N]`` and its gradient ``dh/ds`` of shape ``[N, D]``;
+then ``dh/dt = (dh/ds * ds/dt).sum(-1)``. Per entry, ``h_l > 0`` strictly inside the bounds and
+``h_l < 0`` outside (for the exponential kernel: inside when ``2 exp(-db * half_range) < 1``).
 
 Kernels are registered by name with :func:`register_kernel`; a spec names them in ``type`` (the
 built-ins) or ``kernel`` (``type: custom``). Extra keyword parameters are checked against the
@@ -13,7 +13,7 @@ Example:
     >>> import numpy as np
     >>> s = np.array([[0.0], [0.3]])
     >>> h, dh = quadratic(s, np.array([-0.2]), np.array([0.2]), a=1.0)
-    >>> np.round(h[:, 0], 4).tolist()
+    >>> np.round(h, 4).tolist()
     [0.04, -0.05]
 """
 
@@ -54,7 +54,7 @@ class Kernel(Protocol):
             **params: Kernel parameters (floats).
 
         Returns:
-            ``(h, dh_ds)``, each of shape ``[N, D]``.
+            ``(h, dh_ds)``: ``h`` summed over entries, shape ``[N]``; ``dh_ds`` of shape ``[N, D]``.
         """
         ...
 
@@ -68,7 +68,7 @@ def register_kernel(name: str) -> Callable[[Kernel], Kernel]:
     Example:
         >>> @register_kernel("doc_linear")
         ... def doc_linear(s, lower, upper, *, a: float):
-        ...     return a * (s - lower) * (upper - s), a * (lower + upper - 2 * s)
+        ...     return (a * (s - lower) * (upper - s)).sum(-1), a * (lower + upper - 2 * s)
         >>> "doc_linear" in kernel_names()
         True
     """
@@ -137,7 +137,7 @@ def check_kernel_params(kernel: Kernel, params: dict[str, float]) -> list[str]:
 
 @register_kernel("quadratic")
 def quadratic(s: Array, lower: Array, upper: Array, *, a: float, max_excess: float = 10.0) -> tuple[Array, Array]:
-    """Quadratic barrier ``h_l = a * (s_l - max_l) * (min_l - s_l)``.
+    """Quadratic barrier ``h = sum_l a * (s_l - max_l) * (min_l - s_l)``.
 
     Positive inside the bounds with its peak ``a * half_range^2`` at the midpoint, so it pulls the state
     toward the middle. ``dh_l/ds_l = a * (min_l + max_l - 2 s_l)``.
@@ -153,13 +153,13 @@ def quadratic(s: Array, lower: Array, upper: Array, *, a: float, max_excess: flo
         max_excess: Clip distance outside the bounds, in range widths.
 
     Returns:
-        ``(h, dh_ds)``, each of shape ``[N, D]``.
+        ``(h, dh_ds)``: ``h = sum_l h_l`` of shape ``[N]``, ``dh_ds`` of shape ``[N, D]``.
     """
     xp = array_namespace(s)
     width = upper - lower
     s = xp.clip(s, lower - max_excess * width, upper + max_excess * width)
-    h = a * (s - upper) * (lower - s)
-    dh_ds = a * (lower + upper - 2.0 * s)
+    h = a * xp.sum((s - upper) * (lower - s), axis=-1)
+    dh_ds = a * (lower + upper) - (2.0 * a) * s  # constants folded on [D]: two passes over [N, D]
     return h, dh_ds
 
 
@@ -167,13 +167,14 @@ def quadratic(s: Array, lower: Array, upper: Array, *, a: float, max_excess: flo
 def exponential(
     s: Array, lower: Array, upper: Array, *, a: float, b: float, max_exponent: float = 30.0
 ) -> tuple[Array, Array]:
-    """Exponential barrier ``h_l = a * (1 - (exp(b (s_l - max_l)) + exp(b (min_l - s_l))))``.
+    """Exponential barrier ``h = sum_l a * (1 - (exp(b (s_l - max_l)) + exp(b (min_l - s_l))))``.
 
     Flat near ``a`` deep inside the bounds and steep outside. ``dh_l/ds_l = a b (e_lo - e_hi)``.
 
-    Overflow guard: each exponent is clipped to at most ``max_exponent`` (default 30, ``exp(30) ~ 1.1e13``),
-    so any finite or infinite state gives finite values in float32 and float64; past that point the
-    barrier no longer grows (its value and slope are those at ``max_exponent``).
+    Overflow guard: the state is clipped to ``[min - c / b, max + c / b]`` with ``c = max_exponent``
+    (default 30, ``exp(30) ~ 1.1e13``), so neither exponent exceeds ``c`` and any finite or infinite
+    state gives finite values in float32 and float64; past that point the barrier no longer grows
+    (its value and slope are those at the clip). One clip of the state costs less than two of the exponents.
 
     Args:
         s: States. Shape: ``[N, D]``.
@@ -184,11 +185,13 @@ def exponential(
         max_exponent: Upper clip of the exponents.
 
     Returns:
-        ``(h, dh_ds)``, each of shape ``[N, D]``.
+        ``(h, dh_ds)``: ``h = sum_l h_l`` of shape ``[N]``, ``dh_ds`` of shape ``[N, D]``.
     """
     xp = array_namespace(s)
-    e_hi = xp.exp(xp.clip(b * (s - upper), max=max_exponent))
-    e_lo = xp.exp(xp.clip(b * (lower - s), max=max_exponent))
-    h = a * (1.0 - (e_hi + e_lo))
+    reach = max_exponent / b
+    bs = b * xp.clip(s, lower - reach, upper + reach)
+    e_hi = xp.exp(bs - b * upper)  # b * upper and b * lower are [D]: folded before the [N, D] passes
+    e_lo = xp.exp(b * lower - bs)
+    h = a * (s.shape[-1] - xp.sum(e_hi + e_lo, axis=-1))
     dh_ds = (a * b) * (e_lo - e_hi)
     return h, dh_ds

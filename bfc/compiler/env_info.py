@@ -88,6 +88,12 @@ def make_gym_env(env_spec: EnvSpec, **overrides: Any) -> Any:  # noqa: ANN401 - 
         ) from e
     except gym.error.Error as e:
         raise BfcSpecError(f"cannot build env {env_spec.id!r} ({e})", field="env.id", fix="check the env id") from e
+    except Exception as e:  # an env constructor can fail in any way (OSError for a missing xml_file, ...)
+        raise BfcSpecError(
+            f"the constructor of env {env_spec.id!r} failed with kwargs {kwargs} ({type(e).__name__}: {e})",
+            field="env.kwargs",
+            fix="check the keyword arguments and the files they name",
+        ) from e
 
 
 def _gym_dt(env: Any) -> tuple[float | None, str]:  # noqa: ANN401

@@ -64,9 +64,7 @@ def _load_robot_description(loaded: LoadedSpec, info: EnvInfo) -> tuple[RobotDes
     try:
         description = load_robot(robot, base_dir=loaded.base_dir, keyframe=loaded.spec.keyframe)
     except BfcError as e:
-        raise BfcSpecError(
-            e.message, file=e.file or loaded.path, field=e.field or "robot", fix=e.fix
-        ) from e
+        raise BfcSpecError(e.message, file=e.file or loaded.path, field=e.field or "robot", fix=e.fix) from e
     return description, robot
 
 

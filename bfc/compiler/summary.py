@@ -11,7 +11,7 @@ from bfc.compiler.resolved import ResolvedBarrier, ResolvedSpec
 __all__ = ["render_summary"]
 
 _GUARDS = {
-    "max_exponent": "exponent clipped at {v:g} (exp = {e:.3g})",
+    "max_exponent": "state clipped so exponents stay <= {v:g} (exp = {e:.3g})",
     "max_excess": "state clipped at {v:g} range widths outside the bounds",
 }
 

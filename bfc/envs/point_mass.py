@@ -91,9 +91,21 @@ class PointMassEnv:
         """Observation layout and limits: the arena bounds are the two slide joints' limits."""
         joints = tuple(
             JointLimits(
-                name=name, type="slide", lower=-ARENA, upper=ARENA, limited=True, velocity=None, effort=1.0,
-                nominal=0.0, qpos_address=i, qvel_address=i, obs_index=i, obs_vel_index=2 + i,
-                raw_lower=-ARENA, raw_upper=ARENA, raw_unit="m",
+                name=name,
+                type="slide",
+                lower=-ARENA,
+                upper=ARENA,
+                limited=True,
+                velocity=None,
+                effort=1.0,
+                nominal=0.0,
+                qpos_address=i,
+                qvel_address=i,
+                obs_index=i,
+                obs_vel_index=2 + i,
+                raw_lower=-ARENA,
+                raw_upper=ARENA,
+                raw_unit="m",
             )
             for i, name in enumerate(("x", "y"))
         )

@@ -42,9 +42,19 @@ def make_vector_env(
     num_envs: int | None = None,
     shaping: bool = True,
     vectorization_mode: str = "sync",
+    vector_kwargs: dict[str, Any] | None = None,
     **kwargs: Any,
 ) -> Any:  # noqa: ANN401 - gymnasium.vector.VectorEnv
-    """Build ``num_envs`` copies of the spec's env as a Gymnasium vector env, barrier computed batched."""
+    """Build ``num_envs`` copies of the spec's env as a Gymnasium vector env, barrier computed batched.
+
+    Args:
+        spec: A spec path, a loaded spec, or an already compiled one.
+        num_envs: Number of sub-envs (default: the spec's ``env.num_envs``).
+        shaping: Add the barrier reward (True) or compute and log it only (False).
+        vectorization_mode: ``sync`` or ``async`` (Gymnasium's).
+        vector_kwargs: Passed to the vector env (e.g. ``{"autoreset_mode": AutoresetMode.SAME_STEP}``).
+        **kwargs: Extra env constructor kwargs.
+    """
     import gymnasium as gym
 
     import bfc.envs  # noqa: F401 - registers bfc/ envs
@@ -56,6 +66,7 @@ def make_vector_env(
         env_spec.id,
         num_envs=num_envs or env_spec.num_envs,
         vectorization_mode=vectorization_mode,
+        vector_kwargs=vector_kwargs,
         **{**env_spec.kwargs, **kwargs},
     )
     return BarrierReward(envs, compiled.barrier, shaping=shaping)

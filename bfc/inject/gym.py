@@ -70,9 +70,11 @@ class BarrierReward(gym.Wrapper, gym.utils.RecordConstructorArgs):
         vanilla = float(reward)
         info["reward_vanilla"] = vanilla
         info["reward_barrier"] = total
-        for key, value in zip(self._info_keys, terms, strict=True):
-            info[key] = value
-        info["h"] = sum(hs)
-        for key, value in zip(self._h_keys, hs, strict=True):
-            info[key] = value
+        if len(terms) == 1:  # the common case, without the loops
+            info[self._info_keys[0]] = total
+            info["h"] = info[self._h_keys[0]] = hs[0]
+        else:
+            info.update(zip(self._info_keys, terms, strict=True))
+            info["h"] = sum(hs)
+            info.update(zip(self._h_keys, hs, strict=True))
         return obs, (vanilla + total if self.shaping else vanilla), terminated, truncated, info

@@ -23,16 +23,24 @@ TermResult = tuple[float, float]  # (r_BF of the term, h of the term)
 TermFn = Callable[[np.ndarray, np.ndarray | None], TermResult]
 
 
-def _rate_fn(term: BarrierTerm, dt: float) -> Callable[[np.ndarray, np.ndarray | None], np.ndarray | None]:
-    idx = np.asarray(term.obs_indices, dtype=np.intp)
-    m = term.max_rate
+def _rate_fn(
+    term: BarrierTerm, dt: float, doubled: bool
+) -> Callable[[np.ndarray, np.ndarray | None], np.ndarray | None]:
+    """Rates of the term's entries, clipped to +/- max_rate; ``doubled`` gives ``[-v, v]`` (length 2D)."""
+    d = len(term.obs_indices)
+    idx = np.asarray(term.obs_indices * (2 if doubled else 1), dtype=np.intp)
+    sign = np.concatenate([-np.ones(d), np.ones(d)]) if doubled else np.ones(d)
+    high = np.full(len(idx), term.max_rate)
+    low = -high
     if term.hdot == "analytic":
-        vidx = np.asarray(term.velocity_indices, dtype=np.intp)
+        vidx = np.asarray(term.velocity_indices * (2 if doubled else 1), dtype=np.intp)
 
         def analytic(obs: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
             v = obs.take(vidx)
-            np.minimum(v, m, out=v)
-            np.maximum(v, -m, out=v)
+            np.minimum(v, high, out=v)
+            np.maximum(v, low, out=v)
+            if doubled:
+                np.multiply(v, sign, out=v)
             return v
 
         return analytic
@@ -42,9 +50,13 @@ def _rate_fn(term: BarrierTerm, dt: float) -> Callable[[np.ndarray, np.ndarray |
         def finite_difference(obs: np.ndarray, prev: np.ndarray | None) -> np.ndarray | None:
             if prev is None:
                 return None
-            v = (np.clip(obs.take(idx), -c, c) - np.clip(prev.take(idx), -c, c)) / dt
-            np.minimum(v, m, out=v)
-            np.maximum(v, -m, out=v)
+            v = np.clip(obs.take(idx), -c, c)
+            v -= np.clip(prev.take(idx), -c, c)
+            v /= dt
+            np.minimum(v, high, out=v)
+            np.maximum(v, low, out=v)
+            if doubled:
+                np.multiply(v, sign, out=v)
             return v
 
         return finite_difference
@@ -56,26 +68,29 @@ def _exponential_fn(term: BarrierTerm, dt: float) -> TermFn:
     max_exponent = float(term.params.get("max_exponent", 30.0))
     d = len(term.obs_indices)
     lower, upper = np.asarray(term.lower), np.asarray(term.upper)
-    # z[:D] = b (s - upper), z[D:] = b (lower - s): one gather, one multiply, one add.
+    # The kernel clips s to [lower - c/b, upper + c/b]; here the same clip is applied to the doubled gather,
+    # then z[:D] = b (s - upper), z[D:] = b (lower - s) by one multiply and one add.
     idx2 = np.asarray(term.obs_indices * 2, dtype=np.intp)
+    reach = max_exponent / b
+    low_clip = np.tile(lower - reach, 2)
+    high_clip = np.tile(upper + reach, 2)
     sign = np.concatenate([np.full(d, b), np.full(d, -b)])
     offset = np.concatenate([-b * upper, b * lower])
-    rate = _rate_fn(term, dt)
-    gamma, scale = term.gamma, term.weight
+    ones = np.ones(2 * d)  # z.dot(ones) is several times cheaper than z.sum() on tiny arrays
+    rate = _rate_fn(term, dt, doubled=True)  # [-v, v], so that z . rate = e_lo . v - e_hi . v
+    gamma, weight, ab = term.gamma, term.weight, a * b
 
     def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
         z = obs.take(idx2)
+        np.maximum(z, low_clip, out=z)
+        np.minimum(z, high_clip, out=z)
         np.multiply(z, sign, out=z)
         np.add(z, offset, out=z)
-        np.minimum(z, max_exponent, out=z)
         np.exp(z, out=z)
-        h = a * (d - float(z.sum()))
-        r = gamma * h
+        h = a * (d - z.dot(ones))
         v = rate(obs, prev)
-        if v is not None:
-            e = z.reshape(2, d) @ v  # [e_hi . v, e_lo . v]
-            r += a * b * float(e[1] - e[0])
-        return r * scale, h
+        r = gamma * h if v is None else gamma * h + ab * z.dot(v)
+        return float(r * weight), float(h)
 
     return evaluate
 
@@ -87,19 +102,17 @@ def _quadratic_fn(term: BarrierTerm, dt: float) -> TermFn:
     low_clip, high_clip = lower - k * (upper - lower), upper + k * (upper - lower)
     idx = np.asarray(term.obs_indices, dtype=np.intp)
     mid2 = lower + upper
-    rate = _rate_fn(term, dt)
-    gamma, scale = term.gamma, term.weight
+    rate = _rate_fn(term, dt, doubled=False)
+    gamma, weight = term.gamma, term.weight
 
     def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
         s = obs.take(idx)
         np.maximum(s, low_clip, out=s)
         np.minimum(s, high_clip, out=s)
-        h = a * float((s - upper) @ (lower - s))
-        r = gamma * h
+        h = a * (s - upper).dot(lower - s)
         v = rate(obs, prev)
-        if v is not None:
-            r += a * float((mid2 - 2.0 * s) @ v)
-        return r * scale, h
+        r = gamma * h if v is None else gamma * h + a * (mid2 - 2.0 * s).dot(v)
+        return float(r * weight), float(h)
 
     return evaluate
 
@@ -139,12 +152,15 @@ class SingleObservationBarrier:
         Raises:
             BarrierNaNError: A constrained entry is NaN (named by the general path's check).
         """
-        obs = np.asarray(obs, dtype=np.float64)
+        if not isinstance(obs, np.ndarray) or obs.dtype != np.float64:
+            obs = np.asarray(obs, dtype=np.float64)
         terms, hs = [], []
         total = 0.0
+        scale = self._scale
         for fn in self._fns:
             r, h = fn(obs, prev)
-            r *= self._scale
+            if scale != 1.0:
+                r *= scale
             terms.append(r)
             hs.append(h)
             total += r

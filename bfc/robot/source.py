@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -24,7 +25,9 @@ def resolve_robot_path(source: str | Path, base_dir: Path | None = None) -> Path
     Returns:
         The resolved path (not checked for existence).
     """
-    path = Path(source).expanduser()
+    path = Path(source)
+    with contextlib.suppress(RuntimeError):  # "~nosuchuser/...": keep it as written, so the user gets "not found"
+        path = path.expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     return path

@@ -60,6 +60,16 @@ def load_spec(path: str | Path) -> LoadedSpec:
         raise BfcSpecError(f"cannot read the spec ({e})", file=path, fix="give a readable UTF-8 YAML file") from e
     try:
         raw = yaml.safe_load(text)
+    except RecursionError as e:
+        raise BfcSpecError(
+            "the YAML is nested too deeply to read", file=path, fix="flatten the file; a spec is a few levels deep"
+        ) from e
+    except yaml.constructor.ConstructorError as e:
+        raise BfcSpecError(
+            f"YAML tag not allowed ({e.problem})",
+            file=path,
+            fix="remove the !!tag; specs are plain data, read with a safe loader",
+        ) from e
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -122,20 +132,24 @@ def validation_error_to_spec_error(error: ValidationError, file: str | Path | No
     for item in error.errors(include_url=False):
         path = _field_path(tuple(item["loc"]))
         message = item["msg"].removeprefix("Value error, ")
-        if "input" in item and item["type"] not in {"missing", "model_type", "dict_type"}:
+        fix = _fix_for(item)
+        if message.startswith("@"):  # a cross-field check naming its field: "@field: message | fix: text"
+            field, _, message = message[1:].partition(": ")
+            path = field if path == "(top level)" else f"{path}.{field}"
+        message, _, given_fix = message.partition(" | fix: ")
+        fix = given_fix or fix
+        if not given_fix and "input" in item and item["type"] not in {"missing", "model_type", "dict_type"}:
             shown = repr(item["input"])
             if len(shown) <= 40:
                 message = f"{message} (got {shown})"
         # Union branches repeat the same field; keep the first, most specific message per path.
-        problems.setdefault(path, (message, _fix_for(item)))
+        problems.setdefault(path, (message, fix))
     # A union (bounds: robot mapping | list of pairs) reports a type error for the branch the user did not mean;
     # drop it when the other branch gave a more specific error below the same path.
     problems = {
         path: problem
         for path, problem in problems.items()
-        if not (
-            problem[1] == _TYPE_FIX and any(other.startswith(path + ".") for other in problems if other != path)
-        )
+        if not (problem[1] == _TYPE_FIX and any(other.startswith(path + ".") for other in problems if other != path))
     }
     if len(problems) == 1:
         ((path, (message, fix)),) = problems.items()

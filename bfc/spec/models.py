@@ -25,7 +25,8 @@ __all__ = [
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: an infinite bound, rate clip or dt would switch the overflow guards off.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class EnvSpec(_Model):
@@ -56,7 +57,7 @@ class BoundsFromRobot(_Model):
         description="Shrink each soft limit by this much (radians or metres) after soft_factor; negative widens.",
     )
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 ExplicitBounds = list[tuple[float, float]]
@@ -109,25 +110,53 @@ class _BarrierCommon(_Model):
         "standing still).",
     )
 
+    # Cross-field checks raise "@field: message | fix: text"; the loader turns the prefix into the field path.
     @model_validator(mode="after")
     def _one_state_selector(self) -> _BarrierCommon:
         if (self.joints is None) == (self.indices is None):
-            raise ValueError("give exactly one of 'joints' or 'indices'")
+            both = "both" if self.joints is not None else "neither"
+            raise ValueError(
+                f"@joints: {both} of 'joints' and 'indices' given | fix: give exactly one: joint names or obs indices"
+            )
         if self.velocity_indices is not None and self.indices is None:
-            raise ValueError("'velocity_indices' goes with 'indices'; for joints bfc finds velocities itself")
-        if self.indices is not None and self.velocity_indices is not None and len(self.velocity_indices) != len(
-            self.indices
+            raise ValueError(
+                "@velocity_indices: 'velocity_indices' goes with 'indices' | fix: remove it; for joints bfc "
+                "finds the velocities itself"
+            )
+        if (
+            self.indices is not None
+            and self.velocity_indices is not None
+            and len(self.velocity_indices) != len(self.indices)
         ):
             raise ValueError(
-                f"'velocity_indices' has {len(self.velocity_indices)} entries but 'indices' has {len(self.indices)}"
+                f"@velocity_indices: {len(self.velocity_indices)} entries but 'indices' has {len(self.indices)} "
+                "| fix: give one velocity index per index"
             )
         if isinstance(self.bounds, BoundsFromRobot) and self.joints is None:
-            raise ValueError("bounds 'from: robot' needs 'joints'; with 'indices' give explicit [[min, max], ...]")
-        if isinstance(self.bounds, list):
-            for i, (lo, hi) in enumerate(self.bounds):
-                if not lo < hi:
-                    raise ValueError(f"bounds[{i}] = [{lo}, {hi}]: min must be smaller than max")
+            raise ValueError(
+                "@bounds: 'from: robot' needs 'joints' | fix: name joints, or give explicit [[min, max], ...]"
+            )
         return self
+
+    @field_validator("bounds")
+    @classmethod
+    def _ordered_bounds(cls, value: BoundsFromRobot | ExplicitBounds) -> BoundsFromRobot | ExplicitBounds:
+        if isinstance(value, list):
+            if not value:
+                raise ValueError("must not be empty | fix: give [[min, max], ...] or {from: robot}")
+            for i, (lo, hi) in enumerate(value):
+                if not lo < hi:
+                    raise ValueError(
+                        f"bounds[{i}] = [{lo}, {hi}]: min must be smaller than max | fix: swap or widen the pair"
+                    )
+        return value
+
+    @field_validator("joints")
+    @classmethod
+    def _some_joints(cls, value: str | list[str] | None) -> str | list[str] | None:
+        if value is not None and (not value or (isinstance(value, list) and not all(value))):
+            raise ValueError("must name at least one joint | fix: give 'all', a name, or a list of names / globs")
+        return value
 
     @field_validator("indices", "velocity_indices")
     @classmethod
@@ -164,7 +193,8 @@ class ExponentialBarrierSpec(_BarrierCommon):
         default=30.0,
         gt=0,
         le=80.0,
-        description="Exponents db * (s - max) are clipped to this value (exp(30) ~ 1e13) so rewards stay finite.",
+        description="The state is clipped to [min - c/db, max + c/db] with c = max_exponent, so no exponent exceeds "
+        "c (exp(30) ~ 1e13) and rewards stay finite for any state.",
     )
 
 
@@ -202,7 +232,7 @@ class Spec(_Model):
         description="Trainer section, read by `bfc train` (validated there, not by `bfc compile`).",
     )
 
-    @field_validator("env", mode="before")
+    @field_validator("env", mode="before", json_schema_input_type=EnvSpec | str)
     @classmethod
     def _env_from_string(cls, value: Any) -> Any:  # noqa: ANN401 - raw YAML
         return {"id": value} if isinstance(value, str) else value
@@ -212,8 +242,13 @@ class Spec(_Model):
         names = [b.name for b in self.barriers]
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
-            raise ValueError(f"barrier names must be unique; repeated: {', '.join(dupes)}")
+            raise ValueError(
+                f"@barriers: barrier names must be unique; repeated: {', '.join(dupes)} | fix: rename one of them"
+            )
         uses_robot = any(isinstance(b.bounds, BoundsFromRobot) or b.joints is not None for b in self.barriers)
         if uses_robot and self.robot is None:
-            raise ValueError("a barrier uses 'joints' or 'bounds: {from: robot}' but 'robot' is not set")
+            raise ValueError(
+                "@robot: a barrier uses 'joints' or 'bounds: {from: robot}' but 'robot' is not set "
+                "| fix: set robot to a URDF/MJCF path or 'env'"
+            )
         return self
