@@ -106,6 +106,90 @@ def rollout_command(
     console.print(f"min h = {summary.h_min:.4g}; steps with h < 0: {summary.steps_outside} of {summary.steps}")
 
 
+@app.command("train")
+@_user_errors
+def train_command(
+    spec: Annotated[Path, typer.Argument(help="Spec YAML file with a trainer: section.")],
+    shaping: Annotated[bool, typer.Option("--shaping/--no-shaping", help="Add the barrier or train vanilla.")] = True,
+    variant: Annotated[
+        str | None, typer.Option("--variant", help="vanilla | quadratic | exponential | spec (overrides --shaping).")
+    ] = None,
+    seed: Annotated[int | None, typer.Option("--seed", help="Seed (default: the trainer section's).")] = None,
+    timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget in env steps.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Run directory (default: runs/<identity>).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out from its checkpoint.")] = False,
+) -> None:
+    """Train SPEC's trainer on SPEC's env into a run directory (metrics, checkpoints, final policy)."""
+    from bfc.train.run import train
+
+    run = train(spec, shaping=shaping, variant=variant, seed=seed, timesteps=timesteps, out=out, resume=resume)
+    info = run.read_info()
+    typer.echo(f"{run.root}: {info['status']}, {info['timesteps_done']} steps, {info.get('wall_time_s', 0):.0f} s")
+
+
+@app.command("evaluate")
+@_user_errors
+def evaluate_command(
+    run: Annotated[Path, typer.Argument(help="Run directory written by bfc train.")],
+    episodes: Annotated[int | None, typer.Option("--episodes", min=1, help="Episodes (default: trainer's).")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the first evaluation episode.")] = 10_000,
+) -> None:
+    """Deterministic rollouts of RUN's policy: energy, actuation coefficient, smoothness, violations."""
+    from rich.table import Table
+
+    from bfc.evaluate.evaluate import evaluate_run
+
+    summary = evaluate_run(run, episodes=episodes, seed=seed)
+    table = Table(title=f"{run}: {summary['episodes']} deterministic episodes ({summary['model']})")
+    table.add_column("metric")
+    table.add_column("mean", justify="right")
+    table.add_column("std", justify="right")
+    for key, value in summary["mean"].items():
+        if key in {"episode", "seed"}:
+            continue
+        std = summary["std"][key]
+        table.add_row(key, "-" if value is None else f"{value:.4g}", "-" if std is None else f"{std:.3g}")
+    console = _console()
+    console.print(table)
+    if "stabilise" in summary:
+        s = summary["stabilise"]
+        console.print("energy to stabilise (|F dx|) by initial angle:")
+        for angle, energy, ok in zip(s["angles"], s["energy_abs"], s["stabilised"], strict=True):
+            console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{'' if ok else '  (not stabilised)'}")
+    console.print(f"written to {Path(run) / 'eval'}")
+
+
+@app.command("compare")
+@_user_errors
+def compare_command(
+    spec: Annotated[Path, typer.Argument(help="Spec YAML file with a trainer: section.")],
+    seeds: Annotated[str, typer.Option("--seeds", help="Seeds, e.g. 0-4 or 0,2,5.")] = "0-4",
+    variants: Annotated[
+        str, typer.Option("--variants", help="Comma list of vanilla, quadratic (quad), exponential (exp), spec.")
+    ] = "vanilla,quadratic,exponential",
+    timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget per run.")] = None,
+    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Runs trained in parallel.")] = 1,
+    out: Annotated[Path | None, typer.Option("--out", help="Output directory (default: runs/compare-<spec>).")] = None,
+    retries: Annotated[int, typer.Option("--retries", min=0, help="Retries of a failed run (it resumes).")] = 1,
+) -> None:
+    """Train vanilla and shaped variants of SPEC over seeds, then write report.md and plots."""
+    from bfc.train.compare import compare, parse_seeds
+
+    results = compare(
+        spec,
+        out or Path("runs") / f"compare-{spec.stem}",
+        seeds=parse_seeds(seeds),
+        variants=[v.strip() for v in variants.split(",") if v.strip()],
+        timesteps=timesteps,
+        jobs=jobs,
+        retries=retries,
+    )
+    failed = [k for k, code in results.items() if code != 0]
+    if failed:
+        typer.echo(f"{len(failed)} run(s) failed: {', '.join(failed)} (marked in the report)", err=True)
+        raise typer.Exit(code=1)
+
+
 @app.command("schema")
 @_user_errors
 def schema_command() -> None:

@@ -12,6 +12,7 @@ Logged per step (means over envs): ``reward/vanilla``, ``reward/barrier``, ``rew
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -32,9 +33,19 @@ class RslRlVecEnv(VecEnv):
         barrier: Compiled barrier over the env's observation.
         shaping: Add the barrier reward (True) or only log it (False).
         cfg: Anything the runner should see as ``env.cfg``.
+        episode_sink: Called with one row per finished episode (``timesteps``, ``env``, ``length``,
+            ``return_vanilla``, ``return_shaped``, ``return_barrier``, ``return_barrier/<name>``); the trainer
+            writes them to the run's ``episodes.jsonl``. Only envs that finished are converted, never all.
     """
 
-    def __init__(self, env: BatchedEnv, barrier: Barrier, shaping: bool = True, cfg: dict | None = None) -> None:
+    def __init__(
+        self,
+        env: BatchedEnv,
+        barrier: Barrier,
+        shaping: bool = True,
+        cfg: dict | None = None,
+        episode_sink: Callable[[list[dict[str, Any]]], None] | None = None,
+    ) -> None:
         if barrier.max_index >= env.num_obs:
             raise ValueError(f"barrier reads observation index {barrier.max_index}, env has {env.num_obs} entries")
         self.env = env
@@ -45,12 +56,27 @@ class RslRlVecEnv(VecEnv):
         self.max_episode_length = env.max_episode_length
         self.device = env.device
         self.cfg = cfg or {}
+        self.episode_sink = episode_sink
+        self.total_steps = 0
+        """Env steps taken, all envs together."""
         self._obs = env.reset()
         n = self.num_envs
+        self._lengths = torch.zeros(n, dtype=torch.long, device=self.device)
         self._episode_sums = {
             key: torch.zeros(n, device=self.device)
             for key in ["reward_vanilla", "reward_barrier", *[f"reward_barrier/{t}" for t in barrier.names]]
         }
+
+    def _episode_rows(self, finished: torch.Tensor, final_obs: torch.Tensor) -> list[dict[str, Any]]:
+        columns = {key: value[finished].tolist() for key, value in self._episode_sums.items()}
+        lengths = (self._lengths[finished] + 1).tolist()
+        rows = []
+        for k, env_index in enumerate(finished.tolist()):
+            row = {"timesteps": self.total_steps, "env": env_index, "length": lengths[k]}
+            row |= {key.replace("reward_", "return_"): columns[key][k] for key in columns}
+            row["return_shaped"] = row["return_vanilla"] + (row["return_barrier"] if self.shaping else 0.0)
+            rows.append(row)
+        return rows
 
     @property
     def episode_length_buf(self) -> torch.Tensor:
@@ -92,11 +118,16 @@ class RslRlVecEnv(VecEnv):
         log: dict[str, Any] = {f"step/{k}": v.mean() for k, v in step_values.items()}
         log |= {f"step/h/{k}": v.mean() for k, v in barrier.h.items()}
         log |= {k if "/" in k else f"env/{k}": v.mean() if v.ndim else v for k, v in out.log.items()}
+        self.total_steps += self.num_envs
         finished = torch.nonzero(dones).flatten()
         if finished.numel():
+            if self.episode_sink is not None:
+                self.episode_sink(self._episode_rows(finished, out.final_obs))
             for key, value in self._episode_sums.items():
                 log[f"episode/{key}"] = value[finished].clone()
                 value[finished] = 0.0
         self._obs = out.obs
+        self._lengths += 1
+        self._lengths[finished] = 0
         extras = {"time_outs": out.truncated, "log": log}
         return self._wrap(out.obs), reward, dones, extras

@@ -14,4 +14,11 @@ barriers:
     gamma: 1.0
     hdot: analytic
     nominal_check: error
-trainer: {algo: sb3.td3}
+# TD3 as in the paper; hyperparameters from rl-baselines3-zoo (MuJoCo TD3: 10k random warm-up steps, Gaussian
+# exploration noise 0.1, SB3 defaults otherwise: lr 1e-3, batch 256, net [400, 300]).
+trainer:
+  algo: sb3.td3
+  timesteps: 1000000
+  checkpoint_every: 10000
+  action_noise: 0.1
+  hyperparameters: {learning_starts: 10000, batch_size: 256, learning_rate: 0.001, buffer_size: 1000000}

@@ -1,0 +1,1 @@
+"""Metrics of the paper (energy, actuation coefficient, smoothness, bound violations) and evaluation."""

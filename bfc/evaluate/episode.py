@@ -1,0 +1,135 @@
+"""A Gymnasium wrapper that sums the paper's metrics over each episode and reports them at its end.
+
+Put it outside :class:`bfc.inject.gym.BarrierReward` (it reads that wrapper's ``info`` keys). On the last
+step of an episode ``info["bfc_episode"]`` holds one row of metrics (see :data:`EPISODE_FIELDS`);
+the trainers write those rows to ``episodes.csv`` / ``episodes.jsonl``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from bfc.barrier.compiled import Barrier
+from bfc.evaluate.energy import energy_meter_for
+from bfc.evaluate.metrics import actuation_coefficient
+
+__all__ = ["EPISODE_FIELDS", "EpisodeMetrics"]
+
+EPISODE_FIELDS = (
+    "length",
+    "return_shaped",
+    "return_vanilla",
+    "return_barrier",
+    "energy",
+    "energy_abs",
+    "mean_velocity",
+    "actuation_coefficient",
+    "action_change",
+    "action_max",
+    "violation_fraction",
+    "max_excess",
+)
+"""Fields of every episode row, before the per-term ``return_barrier/<name>`` columns."""
+
+
+class EpisodeMetrics(gym.Wrapper):
+    """Accumulate per-episode returns (vanilla, shaped, per barrier term), energy, velocity, smoothness, violations.
+
+    Args:
+        env: A shaped env (``bfc.make_env(...)``).
+        barrier: Its compiled barrier (for the bounds of the constrained entries).
+        velocity_key: ``info`` key of the forward velocity (``x_velocity`` in Gymnasium's walkers), if any.
+    """
+
+    def __init__(self, env: gym.Env, barrier: Barrier, velocity_key: str = "x_velocity") -> None:
+        super().__init__(env)
+        self.barrier = barrier
+        self.velocity_key = velocity_key
+        self.meter = energy_meter_for(env)
+        idx, lower, upper, inv_scale, offset = [], [], [], [], []
+        for term in barrier.terms:
+            idx += term.obs_indices
+            lower += term.lower
+            upper += term.upper
+            inv_scale += [1.0 / s for s in (term.obs_scale or (1.0,) * len(term.obs_indices))]
+            offset += term.obs_offset or (0.0,) * len(term.obs_indices)
+        self._idx = np.asarray(idx, dtype=np.intp)
+        self._lower, self._upper = np.asarray(lower), np.asarray(upper)
+        self._inv_scale, self._offset = np.asarray(inv_scale), np.asarray(offset)
+        self._term_keys = [f"reward_barrier/{n}" for n in barrier.names]
+        self._reset_sums()
+
+    def _reset_sums(self) -> None:
+        self._sums = dict.fromkeys(("shaped", "vanilla", "barrier", "energy", "energy_abs", "velocity"), 0.0)
+        self._terms = dict.fromkeys(self._term_keys, 0.0)
+        self._length = 0
+        self._velocity_steps = 0
+        self._violating_steps = 0
+        self._max_excess = 0.0
+        self._action_change = 0.0
+        self._action_max = 0.0
+        self._prev_action: np.ndarray | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        """Reset the env and the sums."""
+        self._reset_sums()
+        return self.env.reset(seed=seed, options=options)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:  # noqa: ANN401
+        """Step and accumulate; on the episode's last step add ``info["bfc_episode"]``."""
+        if self.meter is not None:
+            self.meter.before()
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        s = self._sums
+        s["shaped"] += float(reward)
+        s["vanilla"] += info["reward_vanilla"]
+        s["barrier"] += info["reward_barrier"]
+        for key in self._term_keys:
+            self._terms[key] += info[key]
+        if self.meter is not None:
+            work, work_abs = self.meter.after(action)
+            s["energy"] += work
+            s["energy_abs"] += work_abs
+        if self.velocity_key in info:
+            s["velocity"] += float(info[self.velocity_key])
+            self._velocity_steps += 1
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if self._prev_action is not None:
+            self._action_change += float(np.abs(a - self._prev_action).mean())
+        self._prev_action = a
+        self._action_max = max(self._action_max, float(np.abs(a).max()))
+        state = np.asarray(obs, dtype=np.float64).take(self._idx) * self._inv_scale + self._offset
+        excess = max(float(np.max(state - self._upper)), float(np.max(self._lower - state)), 0.0)
+        if excess > 0:
+            self._violating_steps += 1
+            self._max_excess = max(self._max_excess, excess)
+        self._length += 1
+        if terminated or truncated:
+            info["bfc_episode"] = self.summary()
+        return obs, reward, terminated, truncated, info
+
+    def summary(self) -> dict[str, float]:
+        """The current episode's row (see :data:`EPISODE_FIELDS`)."""
+        s, n = self._sums, max(self._length, 1)
+        velocity = s["velocity"] / self._velocity_steps if self._velocity_steps else math.nan
+        energy = s["energy"] if self.meter is not None else math.nan
+        row = {
+            "length": self._length,
+            "return_shaped": s["shaped"],
+            "return_vanilla": s["vanilla"],
+            "return_barrier": s["barrier"],
+            "energy": energy,
+            "energy_abs": s["energy_abs"] if self.meter is not None else math.nan,
+            "mean_velocity": velocity,
+            "actuation_coefficient": actuation_coefficient(energy, velocity),
+            "action_change": self._action_change / max(self._length - 1, 1),
+            "action_max": self._action_max,
+            "violation_fraction": self._violating_steps / n,
+            "max_excess": self._max_excess,
+        }
+        row |= {key.replace("reward_", "return_"): value for key, value in self._terms.items()}
+        return row

@@ -1,0 +1,168 @@
+"""``bfc evaluate RUN``: deterministic rollouts of a trained policy, with the paper's metrics per episode.
+
+Writes ``<run>/eval/episodes.csv`` and ``<run>/eval/summary.json``:
+
+    {"episodes": K, "seed": s, "model": "final/model.zip",
+     "mean": {metric: mean over episodes}, "std": {...}, "per_episode": [row, ...],
+     "stabilise": {...}}          # CartPole only: energy to stabilise vs initial angle
+
+Episodes use seeds ``seed, seed + 1, ...`` (default 10_000, away from the training seeds); the env is
+built from the run's lock file, so evaluation needs neither the original spec nor its robot files.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bfc.compiler.compile import compile_barrier
+from bfc.compiler.lock import read_lock, write_json_atomic
+from bfc.errors import BfcError
+from bfc.train.rundir import RunDir
+
+__all__ = ["STABILISE_ANGLES", "energy_to_stabilise", "evaluate_run", "load_policy"]
+
+STABILISE_ANGLES = tuple(float(a) for a in np.round(np.linspace(-0.18, 0.18, 13), 4))
+"""Initial pole angles (rad) of the CartPole energy-to-stabilise curve (inside the +/- 0.2095 failure angle)."""
+
+
+def load_policy(run: RunDir) -> tuple[Any, Path]:  # noqa: ANN401 - an SB3 model
+    """Load the run's final policy (or its latest checkpoint) with the trainer's own safe loader."""
+    info = run.read_info()
+    algo = info["trainer"]["algo"]
+    path = run.final_model if run.final_model.is_file() else None
+    if path is None:
+        latest = run.latest_checkpoint()
+        if latest is None:
+            raise BfcError("the run has no final model and no checkpoint", file=run.root, fix="train it first")
+        path = latest[1]
+    if not algo.startswith("sb3."):
+        raise BfcError(f"bfc evaluate supports SB3 runs; this run used {algo}", file=run.root, field="trainer.algo")
+    from bfc.train.sb3 import _algo_class
+
+    return _algo_class(algo).load(path, device="cpu"), path
+
+
+def _env(run: RunDir) -> tuple[Any, Any]:  # noqa: ANN401
+    from bfc.compiler.env_info import make_gym_env
+    from bfc.evaluate.episode import EpisodeMetrics
+    from bfc.inject.gym import BarrierReward
+
+    info = run.read_info()
+    resolved = read_lock(run.lock)
+    barrier = compile_barrier(resolved)
+    env = EpisodeMetrics(BarrierReward(make_gym_env(resolved.env), barrier, shaping=info["shaping"]), barrier)
+    return env, barrier
+
+
+def _summarise(rows: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, float]]:
+    mean, std = {}, {}
+    for key in rows[0]:
+        values = np.asarray([r[key] for r in rows if r[key] is not None], dtype=np.float64)
+        values = values[np.isfinite(values)]
+        mean[key] = float(values.mean()) if values.size else None
+        std[key] = float(values.std()) if values.size else None
+    return mean, std
+
+
+def energy_to_stabilise(
+    model: Any,  # noqa: ANN401 - anything with predict(obs, deterministic=True)
+    env: Any,  # noqa: ANN401 - a CartPole env wrapped by EpisodeMetrics
+    angles: tuple[float, ...] = STABILISE_ANGLES,
+    angle_tol: float = 0.05,
+    rate_tol: float = 0.5,
+    hold_steps: int = 25,
+    max_steps: int = 500,
+) -> dict[str, list]:
+    """CartPole: energy the policy spends until the pole is stabilised, from each initial angle.
+
+    Stabilised: ``|theta| < angle_tol`` and ``|theta_dot| < rate_tol`` for ``hold_steps`` consecutive steps
+    (0.5 s at 50 Hz); energy is summed up to the first of those steps. The tolerances are loose because
+    CartPole's bang-bang force (+/- 10 N every 20 ms) keeps a balanced pole's rate near 0.2-0.3 rad/s. A start that never stabilises within
+    ``max_steps`` (or falls) is reported with ``stabilised: False`` and the energy it spent.
+
+    Returns:
+        Lists, one entry per angle: ``angles``, ``energy`` (sum F dx), ``energy_abs`` (sum |F dx|),
+        ``steps`` and ``stabilised``.
+    """
+    meter = env.meter
+    out: dict[str, list] = {"angles": [], "energy": [], "energy_abs": [], "steps": [], "stabilised": []}
+    for angle in angles:
+        env.reset(seed=0)
+        cartpole = env.unwrapped
+        cartpole.state = np.array([0.0, 0.0, angle, 0.0])
+        obs = np.asarray(cartpole.state, dtype=np.float32)
+        energy = energy_abs = 0.0
+        calm, done, stabilised, step = 0, False, False, 0
+        first_calm_energy = (0.0, 0.0, 0)
+        while step < max_steps and not done:
+            action, _ = model.predict(obs, deterministic=True)
+            meter.before()
+            obs, _, terminated, truncated, _ = env.step(action)
+            work, work_abs = meter.after(action)
+            energy += work
+            energy_abs += work_abs
+            step += 1
+            done = bool(terminated or truncated)
+            if abs(obs[2]) < angle_tol and abs(obs[3]) < rate_tol:
+                if calm == 0:
+                    first_calm_energy = (energy, energy_abs, step)
+                calm += 1
+                if calm >= hold_steps:
+                    stabilised = True
+                    break
+            else:
+                calm = 0
+        e, e_abs, n = first_calm_energy if stabilised else (energy, energy_abs, step)
+        for key, value in zip(out, (angle, e, e_abs, n, stabilised), strict=True):
+            out[key].append(value)
+    return out
+
+
+def evaluate_run(run_dir: str | Path, episodes: int | None = None, seed: int = 10_000) -> dict[str, Any]:
+    """Roll out the run's policy deterministically and write ``eval/summary.json`` and ``eval/episodes.csv``.
+
+    Raises:
+        BfcError: Not a run directory, or no policy in it.
+    """
+    run = RunDir(Path(run_dir))
+    info = run.read_info()
+    episodes = episodes or int(info["trainer"].get("eval_episodes", 5))
+    model, model_path = load_policy(run)
+    env, _ = _env(run)
+    rows = []
+    try:
+        for k in range(episodes):
+            obs, _ = env.reset(seed=seed + k)
+            while True:
+                action, _ = model.predict(obs, deterministic=True)
+                obs, _, terminated, truncated, step_info = env.step(action)
+                if terminated or truncated:
+                    rows.append({"episode": k, "seed": seed + k} | step_info["bfc_episode"])
+                    break
+        mean, std = _summarise(rows)
+        summary: dict[str, Any] = {
+            "episodes": episodes,
+            "seed": seed,
+            "model": str(model_path.relative_to(run.root)),
+            "mean": mean,
+            "std": std,
+            "per_episode": [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
+                            for r in rows],
+        }  # fmt: skip
+        if type(env.unwrapped).__name__ == "CartPoleEnv":
+            summary["stabilise"] = energy_to_stabilise(model, env)
+    finally:
+        env.close()
+    eval_dir = run.root / "eval"
+    eval_dir.mkdir(exist_ok=True)
+    write_json_atomic(eval_dir / "summary.json", summary)
+    with (eval_dir / "episodes.csv").open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return summary

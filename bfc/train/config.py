@@ -1,0 +1,56 @@
+"""The ``trainer:`` section of a spec, validated when ``bfc train`` starts (not by ``bfc compile``)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from bfc.errors import BfcSpecError
+from bfc.spec.load import validation_error_to_spec_error
+
+__all__ = ["ALGOS", "TrainerSpec", "parse_trainer"]
+
+ALGOS = ("sb3.td3", "sb3.sac", "sb3.ppo", "rsl_rl.ppo")
+
+
+class TrainerSpec(BaseModel):
+    """How to train: algorithm, budget, parallel envs, checkpoints, hyperparameters."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    algo: Literal["sb3.td3", "sb3.sac", "sb3.ppo", "rsl_rl.ppo"] = Field(description="Trainer and algorithm.")
+    timesteps: int = Field(default=100_000, ge=1, description="Environment steps (all envs together).")
+    num_envs: int = Field(default=1, ge=1, description="Parallel envs (SB3: DummyVecEnv; rsl-rl: batch size).")
+    seed: int = Field(default=0, ge=0, description="Default seed (overridden by --seed).")
+    checkpoint_every: int = Field(default=10_000, ge=1, description="Write a checkpoint every this many steps.")
+    device: str = Field(default="cpu", description="Torch device of the policy.")
+    hyperparameters: dict[str, Any] = Field(
+        default_factory=dict, description="Keyword arguments of the SB3 algorithm / rsl-rl algorithm config."
+    )
+    policy_kwargs: dict[str, Any] = Field(default_factory=dict, description="SB3 policy_kwargs (net_arch, ...).")
+    action_noise: float | None = Field(
+        default=None, ge=0, description="TD3/SAC: std of Gaussian exploration noise, as a fraction of the action range."
+    )
+    eval_episodes: int = Field(default=5, ge=1, description="Episodes `bfc evaluate` runs by default.")
+
+
+def parse_trainer(raw: dict[str, Any] | None, file: str | None) -> TrainerSpec:
+    """Validate a spec's ``trainer`` section.
+
+    Raises:
+        BfcSpecError: The section is missing or invalid (field paths start with ``trainer.``).
+    """
+    if raw is None:
+        raise BfcSpecError(
+            "the spec has no 'trainer' section",
+            file=file,
+            field="trainer",
+            fix=f"add e.g. trainer: {{algo: sb3.td3, timesteps: 100000}} (algos: {', '.join(ALGOS)})",
+        )
+    try:
+        return TrainerSpec.model_validate(raw)
+    except ValidationError as e:
+        error = validation_error_to_spec_error(e, file)
+        field = f"trainer.{error.field}" if error.field else "trainer"
+        raise BfcSpecError(error.message, file=file, field=field, fix=error.fix) from e

@@ -1,0 +1,160 @@
+"""Stable-Baselines3 trainers (TD3, SAC, PPO) with bfc's run directory, metrics and safe checkpoints."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bfc.compiler.compile import CompiledSpec
+from bfc.errors import BfcError
+from bfc.train.config import TrainerSpec
+from bfc.train.progress import TrainingProgress
+from bfc.train.rundir import RunDir
+
+__all__ = ["train_sb3"]
+
+
+def _algo_class(algo: str) -> Any:  # noqa: ANN401 - an SB3 algorithm class
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"sb3.td3": TD3, "sb3.sac": SAC, "sb3.ppo": PPO}[algo]
+
+
+def _make_vec_env(compiled: CompiledSpec, shaping: bool, num_envs: int, seed: int) -> Any:  # noqa: ANN401
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from bfc.evaluate.episode import EpisodeMetrics
+    from bfc.inject.factory import make_env
+
+    def factory() -> Any:  # noqa: ANN401
+        return EpisodeMetrics(make_env(compiled, shaping=shaping), compiled.barrier)
+
+    vec = DummyVecEnv([factory] * num_envs)
+    vec.seed(seed)
+    return vec
+
+
+def _save_atomic(save: Any, path: Path) -> None:  # noqa: ANN401 - a callable writing to a path
+    """Let SB3 write to a temp name in the same directory, then rename (SB3 itself writes in place)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    save(tmp)
+    os.replace(tmp, path)
+
+
+def _callback(run: RunDir, trainer: TrainerSpec, progress: TrainingProgress) -> Any:  # noqa: ANN401
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class BfcCallback(BaseCallback):
+        """Writes episode rows, logs them to TensorBoard, checkpoints atomically, drives the progress bar."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.started = time.time()
+
+        def _on_step(self) -> bool:
+            rows = []
+            for env_index, info in enumerate(self.locals["infos"]):
+                episode = info.get("bfc_episode")
+                if episode is None:
+                    continue
+                row = {"timesteps": int(self.num_timesteps), "env": env_index, "wall_time": time.time()} | episode
+                rows.append(row)
+                for key, value in episode.items():
+                    if isinstance(value, float) and math.isfinite(value) or isinstance(value, int):
+                        self.logger.record_mean(f"episode/{key}", value)
+            if rows:
+                run.append_episodes(rows)
+                progress.episode(rows[-1])
+            progress.advance(int(self.num_timesteps))
+            if self.num_timesteps % trainer.checkpoint_every < self.training_env.num_envs:
+                self.checkpoint()
+            return True
+
+        def checkpoint(self) -> None:
+            step = int(self.num_timesteps)
+            path = run.checkpoint_path(step)
+            _save_atomic(self.model.save, path)
+            if hasattr(self.model, "replay_buffer") and self.model.replay_buffer is not None:
+                _save_atomic(self.model.save_replay_buffer, path.with_suffix(".buffer.pkl"))
+            run.prune_checkpoints(keep=2)
+            run.write_csv()
+            run.update_info(timesteps_done=step, last_checkpoint=path.name, status="running")
+            progress.note(f"checkpoint {path.name}")
+
+    return BfcCallback()
+
+
+def train_sb3(
+    compiled: CompiledSpec, trainer: TrainerSpec, run: RunDir, shaping: bool, seed: int, timesteps: int
+) -> Path:
+    """Train (or resume) an SB3 agent into ``run``; return the final model's path.
+
+    Raises:
+        BfcError: The algorithm does not fit the env's action space.
+    """
+    import gymnasium as gym
+    import torch
+
+    torch.set_num_threads(1)  # several runs share the cores; one thread each is fastest for small MLPs
+    algo = _algo_class(trainer.algo)
+    env = _make_vec_env(compiled, shaping, trainer.num_envs, seed)
+    if trainer.algo in {"sb3.td3", "sb3.sac"} and not isinstance(env.action_space, gym.spaces.Box):
+        raise BfcError(
+            f"{trainer.algo} needs continuous actions, env {compiled.resolved.env.id!r} has {env.action_space}",
+            file=compiled.loaded.path,
+            field="trainer.algo",
+            fix="use sb3.ppo for discrete actions",
+        )
+    latest = run.latest_checkpoint()
+    if latest is not None:
+        step, path = latest
+        model = algo.load(path, env=env, device=trainer.device, tensorboard_log=str(run.tensorboard))
+        buffer = path.with_suffix(".buffer.pkl")
+        if hasattr(model, "replay_buffer") and buffer.is_file():
+            model.load_replay_buffer(buffer)
+        dropped = run.truncate_episodes(step)
+        note = f"resumed from {path.name} ({step} steps); dropped {dropped} episode rows logged after it"
+    else:
+        kwargs = dict(trainer.hyperparameters)
+        if trainer.action_noise and trainer.algo in {"sb3.td3", "sb3.sac"}:
+            from stable_baselines3.common.noise import NormalActionNoise
+
+            n = env.action_space.shape[0]
+            half_range = (env.action_space.high - env.action_space.low) / 2
+            kwargs["action_noise"] = NormalActionNoise(np.zeros(n), trainer.action_noise * half_range)
+        model = algo(
+            "MlpPolicy",
+            env,
+            seed=seed,
+            device=trainer.device,
+            tensorboard_log=str(run.tensorboard),
+            policy_kwargs=dict(trainer.policy_kwargs) or None,
+            verbose=0,
+            **kwargs,
+        )
+        step = 0
+        note = "started"
+    remaining = max(timesteps - int(model.num_timesteps), 0)
+    progress = TrainingProgress(total=timesteps, done=int(model.num_timesteps), title=run.root.name)
+    progress.note(note)
+    callback = _callback(run, trainer, progress)
+    with progress:
+        if remaining:
+            model.learn(
+                total_timesteps=remaining,
+                callback=callback,
+                reset_num_timesteps=False,
+                tb_log_name="sb3",
+                log_interval=1 if trainer.algo != "sb3.ppo" else 1,
+            )
+    _save_atomic(model.save, run.final_model)
+    run.write_csv()
+    run.update_info(timesteps_done=int(model.num_timesteps))
+    env.close()
+    return run.final_model
