@@ -190,6 +190,59 @@ def compare_command(
         raise typer.Exit(code=1)
 
 
+@app.command("sweep")
+@_user_errors
+def sweep_command(
+    spec: Annotated[Path, typer.Argument(help="Spec YAML file with a trainer: section.")],
+    param: Annotated[
+        list[str], typer.Option("--param", help="KEY=V1,V2,... e.g. delta.a=0.01,0.1,1 (repeat for a grid).")
+    ],
+    seeds: Annotated[str, typer.Option("--seeds", help="Seeds of every point, e.g. 0 or 0-2.")] = "0",
+    timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget per run.")] = None,
+    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Runs trained in parallel.")] = 1,
+    out: Annotated[Path | None, typer.Option("--out", help="Output directory (default: runs/sweep-<spec>).")] = None,
+    metric: Annotated[
+        str | None, typer.Option("--metric", help="Eval metric to rank by (default: return_vanilla, the task reward).")
+    ] = None,
+    minimize: Annotated[bool, typer.Option("--minimize", help="Lower metric is better (energy_abs, ...).")] = False,
+    retries: Annotated[int, typer.Option("--retries", min=0, help="Retries of a failed run (it resumes).")] = 0,
+) -> None:
+    """Grid search over barrier parameters: short trainings in parallel, a ranked table and a heat map."""
+    from bfc.train.compare import parse_seeds
+    from bfc.train.sweep import sweep
+
+    out = out or Path("runs") / f"sweep-{spec.stem}"
+    ranked = sweep(
+        spec,
+        out,
+        params=param,
+        seeds=parse_seeds(seeds),
+        timesteps=timesteps,
+        jobs=jobs,
+        metric=metric,
+        retries=retries,
+        minimize=minimize,
+    )
+    best = next((p for p in ranked if p.get("rank") == 1), None)
+    typer.echo(f"{len(ranked)} points; ranking in {out / 'ranking.md'}")
+    if best is not None:
+        typer.echo(f"best: {best.get('name', best)}")
+
+
+@app.command("report")
+@_user_errors
+def report_command(
+    directory: Annotated[Path, typer.Argument(help="Output directory of bfc compare.")],
+    evaluate: Annotated[
+        bool, typer.Option("--evaluate/--no-evaluate", help="Evaluate finished runs that have no evaluation yet.")
+    ] = True,
+) -> None:
+    """Re-render report.md and the plots of a comparison from its runs, without training."""
+    from bfc.evaluate.report import write_report
+
+    typer.echo(f"written {write_report(directory, evaluate=evaluate)}")
+
+
 @app.command("schema")
 @_user_errors
 def schema_command() -> None:

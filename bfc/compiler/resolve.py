@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from bfc import __version__
@@ -284,6 +284,12 @@ def _resolve_barrier(
             problems.add(f"{where}.hdot", f"hdot: analytic needs a velocity entry for {no_rate}", fix)
             return None
     nominal_label = description.nominal_source if description is not None else None
+    if joints is not None and info.description is not None and info.description is not description:
+        # The env's own default pose (its reset state) is the nominal pose that matters, not the robot file's
+        # zero pose: a URDF's zero pose puts the Go1's knees outside their limits although the env never starts there.
+        env_nominal = {j.name: j for j in info.description.joints}
+        joints = [replace(j, nominal=env_nominal[j.name].nominal) if j.name in env_nominal else j for j in joints]
+        nominal_label = f"env {info.env_id}: {info.description.nominal_source}"
     bounded = _with_bounds(barrier, where, entries, joints, robot_label, nominal_label, problems)
     if bounded is None:
         return None

@@ -57,5 +57,5 @@ class BatchedEnv(Protocol):
         ...
 
     def step(self, actions: torch.Tensor) -> BatchedStep:
-        """Apply ``actions`` of shape ``[N, num_actions]`` (clipped to [-1, 1]) and auto-reset finished envs."""
+        """Apply ``actions`` of shape ``[N, num_actions]`` (clipped as the env documents); auto-reset finished envs."""
         ...

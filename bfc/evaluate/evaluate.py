@@ -82,8 +82,9 @@ def energy_to_stabilise(
 
     Stabilised: ``|theta| < angle_tol`` and ``|theta_dot| < rate_tol`` for ``hold_steps`` consecutive steps
     (0.5 s at 50 Hz); energy is summed up to the first of those steps. The tolerances are loose because
-    CartPole's bang-bang force (+/- 10 N every 20 ms) keeps a balanced pole's rate near 0.2-0.3 rad/s. A start that never stabilises within
-    ``max_steps`` (or falls) is reported with ``stabilised: False`` and the energy it spent.
+    CartPole's bang-bang force (+/- 10 N every 20 ms) keeps a balanced pole's rate near 0.2-0.3 rad/s.
+    A start that never stabilises within ``max_steps`` (or falls) is reported with ``stabilised: False``
+    and the energy it spent.
 
     Returns:
         Lists, one entry per angle: ``angles``, ``energy`` (sum F dx), ``energy_abs`` (sum |F dx|),

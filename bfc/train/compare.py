@@ -12,6 +12,7 @@ run left off, and a failed run is reported instead of silently dropped.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -108,9 +109,10 @@ def compare(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs = plan_runs(out, variants, seeds)
+    shown = os.path.relpath(spec) if not os.path.relpath(spec).startswith("..") else str(spec)
     write_json_atomic(
         out / "compare.json",
-        {"spec": str(spec), "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
+        {"spec": shown, "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
          "seeds": seeds, "timesteps": timesteps, "jobs": jobs},
     )  # fmt: skip
     results: dict[str, int] = {}

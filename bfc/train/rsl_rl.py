@@ -32,7 +32,12 @@ DEFAULT_RSL_RL_CFG: dict[str, Any] = {
         "obs_normalization": True,
         "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0},
     },
-    "critic": {"class_name": "MLPModel", "hidden_dims": [512, 256, 128], "activation": "elu", "obs_normalization": True},
+    "critic": {
+        "class_name": "MLPModel",
+        "hidden_dims": [512, 256, 128],
+        "activation": "elu",
+        "obs_normalization": True,
+    },
     "algorithm": {
         "class_name": "PPO",
         "num_learning_epochs": 5,
@@ -53,7 +58,9 @@ DEFAULT_RSL_RL_CFG: dict[str, Any] = {
 def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     merged = copy.deepcopy(base)
     for key, value in override.items():
-        merged[key] = _merge(merged[key], value) if isinstance(value, dict) and isinstance(merged.get(key), dict) else value
+        merged[key] = (
+            _merge(merged[key], value) if isinstance(value, dict) and isinstance(merged.get(key), dict) else value
+        )
     return merged
 
 
@@ -95,7 +102,7 @@ def train_rsl_rl(
         """rsl-rl's runner, minus its own checkpoint files (torch.save straight to the final path)."""
 
         def save(self, path: str, infos: dict | None = None) -> None:
-            """bfc writes checkpoints itself, atomically, into checkpoints/."""
+            """Do nothing: bfc writes checkpoints itself, atomically, into checkpoints/."""
 
     env = make_rsl_rl_env(compiled, shaping=shaping, num_envs=trainer.num_envs, device=trainer.device)
     env.episode_sink = sink
@@ -110,6 +117,7 @@ def train_rsl_rl(
         done = int(state["iterations_done"])
         env.total_steps = step
         run.truncate_episodes(step)
+    accounted = time.time()
     while done < iterations:
         chunk = min(every, iterations - done)
         runner.current_learning_iteration = done
@@ -121,7 +129,10 @@ def train_rsl_rl(
         run.prune_checkpoints(keep=2)
         run.write_csv()
         run.update_info(timesteps_done=step, status="running")
+        run.add_wall_time(time.time() - accounted)
+        accounted = time.time()
     final = run.root / "final" / "model.pt"
     _save_checkpoint(runner, final, extra | {"timesteps": done * steps_per_iteration, "iterations_done": done})
     run.write_csv()
+    run.add_wall_time(time.time() - accounted)
     return final

@@ -99,7 +99,6 @@ def train(
                 "timesteps_done": 0,
             }
         )
-    started = time.time()
     if trainer.algo.startswith("sb3."):
         from bfc.train.sb3 import train_sb3
 
@@ -108,12 +107,11 @@ def train(
         from bfc.train.rsl_rl import train_rsl_rl
 
         final = train_rsl_rl(compiled, trainer, run, chosen.shaping, seed, timesteps)
-    info = run.read_info()
+    info = run.read_info()  # the trainers add their wall time to run.json at every checkpoint
     run.update_info(
         status="finished",
         timesteps_done=max(int(info.get("timesteps_done", 0)), timesteps),
         final_model=str(final.relative_to(run.root)),
-        wall_time_s=info.get("wall_time_s", 0.0) + time.time() - started,
         finished_at=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     )
     return run

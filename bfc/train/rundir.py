@@ -1,14 +1,16 @@
 """A run directory: everything needed to understand and repeat one training run.
 
-    <run>/spec.yaml          the spec exactly as written
-    <run>/lock.json          resolved spec + content hash
-    <run>/run.json           identity, variant, seed, trainer config, versions, progress, status
-    <run>/episodes.jsonl     one row per training episode (source of truth; appended, flushed)
-    <run>/episodes.csv       the same rows as CSV (rewritten at every checkpoint and at the end)
-    <run>/tb/                TensorBoard events
-    <run>/checkpoints/       ckpt_<step>_steps.zip (+ .buffer.pkl replay buffer) for SB3, ckpt_<step>_steps.pt
-                             for rsl-rl; written atomically (temp + rename), the newest two kept
-    <run>/final/model.zip    the final policy (model.pt for rsl-rl)
+Files (relative to the run directory):
+
+- ``spec.yaml``: the spec exactly as written;
+- ``lock.json``: resolved spec + content hash;
+- ``run.json``: identity, variant, seed, trainer config, versions, progress, status, wall time;
+- ``episodes.jsonl``: one row per training episode (source of truth; appended, flushed);
+- ``episodes.csv``: the same rows as CSV (rewritten at every checkpoint and at the end);
+- ``tb/``: TensorBoard events;
+- ``checkpoints/``: ``ckpt_<step>_steps.zip`` (+ ``.buffer.pkl`` replay buffer) for SB3, ``ckpt_<step>_steps.pt``
+  for rsl-rl; written atomically (temp + rename), the newest two kept;
+- ``final/model.zip``: the final policy (``model.pt`` for rsl-rl).
 """
 
 from __future__ import annotations
@@ -70,34 +72,42 @@ class RunDir:
 
     @property
     def spec(self) -> Path:
+        """The spec as written."""
         return self.root / "spec.yaml"
 
     @property
     def lock(self) -> Path:
+        """Resolved spec and hash."""
         return self.root / "lock.json"
 
     @property
     def info(self) -> Path:
+        """Identity and progress of the run."""
         return self.root / "run.json"
 
     @property
     def episodes_jsonl(self) -> Path:
+        """Training episodes, one JSON object a line."""
         return self.root / "episodes.jsonl"
 
     @property
     def episodes_csv(self) -> Path:
+        """Training episodes as CSV."""
         return self.root / "episodes.csv"
 
     @property
     def tensorboard(self) -> Path:
+        """TensorBoard event directory."""
         return self.root / "tb"
 
     @property
     def checkpoints(self) -> Path:
+        """Checkpoint directory."""
         return self.root / "checkpoints"
 
     @property
     def final_model(self) -> Path:
+        """The final SB3 policy."""
         return self.root / "final" / "model.zip"
 
     def exists(self) -> bool:
@@ -128,6 +138,11 @@ class RunDir:
         info = self.read_info() | changes
         self.write_info(info)
         return info
+
+    def add_wall_time(self, seconds: float) -> None:
+        """Add training seconds to run.json's ``wall_time_s`` (called at every checkpoint, so kills lose little)."""
+        info = self.read_info()
+        self.write_info(info | {"wall_time_s": float(info.get("wall_time_s", 0.0)) + seconds})
 
     def append_episodes(self, rows: Iterable[dict[str, Any]]) -> None:
         """Append rows to episodes.jsonl and flush them to disk."""

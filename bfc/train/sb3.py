@@ -55,7 +55,12 @@ def _callback(run: RunDir, trainer: TrainerSpec, progress: TrainingProgress) -> 
 
         def __init__(self) -> None:
             super().__init__()
-            self.started = time.time()
+            self.accounted = time.time()  # wall time up to here is already in run.json
+
+        def account(self) -> None:
+            now = time.time()
+            run.add_wall_time(now - self.accounted)
+            self.accounted = now
 
         def _on_step(self) -> bool:
             rows = []
@@ -85,6 +90,7 @@ def _callback(run: RunDir, trainer: TrainerSpec, progress: TrainingProgress) -> 
             run.prune_checkpoints(keep=2)
             run.write_csv()
             run.update_info(timesteps_done=step, last_checkpoint=path.name, status="running")
+            self.account()
             progress.note(f"checkpoint {path.name}")
 
     return BfcCallback()
@@ -156,5 +162,6 @@ def train_sb3(
     _save_atomic(model.save, run.final_model)
     run.write_csv()
     run.update_info(timesteps_done=int(model.num_timesteps))
+    callback.account()
     env.close()
     return run.final_model

@@ -1,0 +1,484 @@
+"""Batched Unitree Go1 envs (velocity, angle and jump tasks) implementing :class:`bfc.envs.batched.BatchedEnv`.
+
+Control: 50 Hz policy (``dt = 0.02 s``) over 200 Hz physics (decimation 4 at 0.005 s). The action ``a``
+sets joint targets ``q* = q_default + 0.25 * a`` (hip joints 0.5 x that, 0.125 rad per unit), held for the
+4 physics steps, at each of which the backend applies ``tau = clip(s (Kp (q* - q) - Kd qd), +-limit)``
+(Kp 20, Kd 0.5, motor strength ``s`` 1 unless randomised; limits 23.7 / 23.7 / 35.55 N m).
+
+**Action clipping**: actions are clipped to ``+-clip_actions``, default 100 as in legged_gym (not +-1):
+with +-1 the targets could only move 0.25 rad from the default pose, far inside every joint limit, so a
+joint-limit barrier would have nothing to do. Pass ``clip_actions=1.0`` for a policy whose outputs are
+bounded to [-1, 1] (the Gymnasium view's action space is [-1, 1] either way).
+
+Observation (45 entries, names in :data:`OBS_NAMES` and per task in ``OBS_NAMES_BY_TASK``; deploy
+depends on this layout)::
+
+    [0:3]   base angular velocity, body frame (IMU gyro)      x 0.25
+    [3:6]   projected gravity (unit, body frame)               x 1
+    [6:9]   command (task-specific, 3 entries)                 x 1
+    [9:21]  joint positions minus the default pose             x 1
+    [21:33] joint velocities                                   x 0.05
+    [33:45] last (clipped) action                              x 1
+
+Joint order everywhere: FR, FL, RR, RL x (hip, thigh, calf) (the model's and the SDK's motor order).
+
+Episodes last 20 s (1000 steps; a time-out is ``truncated``, not ``terminated``) and end (``terminated``)
+when the trunk touches the floor during any physics substep or ``|roll| > 1`` or ``|pitch| > 1`` rad.
+Finished envs are reset inside :meth:`Go1Env.step`; ``final_obs`` is the observation reached before that.
+
+Logged per step (``BatchedStep.log``, each ``[N]``): ``reward/<term>`` (weighted, dt-scaled task terms;
+they sum to ``reward``), ``energy`` = ``sum_k sum_j tau_kj * (q_(k+1)j - q_kj)`` over the 4 substeps ``k``,
+the mechanical work of the joint torques (J; equals ``physics_dt * sum tau * qd`` with MuJoCo's Euler
+integrator), and ``energy_abs`` = the same with ``|tau_kj * dq_kj|``.
+
+Randomness: one ``torch.Generator`` per env object, seeded by ``reset(seed)`` (seed 0 at construction).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import torch
+
+from bfc.compiler.env_info import EnvInfo, JointSlot
+from bfc.envs.batched import BatchedStep
+from bfc.envs.go1.model import DEFAULT_POSE, JOINT_NAMES, NUM_JOINTS, SCENE_PATH
+from bfc.envs.go1.physics import MujocoCpuBackend, PhysicsBackend, PhysicsParams
+from bfc.envs.go1.randomization import DomainRandConfig, nominal_params, sample_params
+from bfc.envs.go1.rotations import quat_rotate_inverse, roll_pitch
+from bfc.envs.go1.tasks import Go1State, Task, angle_task, jump_task, velocity_task
+
+__all__ = [
+    "OBS_NAMES",
+    "OBS_NAMES_BY_TASK",
+    "Go1AngleEnv",
+    "Go1Env",
+    "Go1JumpEnv",
+    "Go1VelocityEnv",
+    "obs_names",
+]
+
+OBS_SCALE_ANG_VEL = 0.25
+OBS_SCALE_JOINT_VEL = 0.05
+ACTION_SCALE = 0.25
+HIP_ACTION_FACTOR = 0.5
+INIT_HEIGHT = 0.35
+"""Trunk height at reset (m): the feet of the default pose start 1.5 to 2.5 cm above the floor."""
+TILT_LIMIT = 1.0
+"""``|roll|`` or ``|pitch|`` beyond this (rad) terminates."""
+
+_SHORT = tuple(name.removesuffix("_joint") for name in JOINT_NAMES)
+
+
+def obs_names(command_names: tuple[str, str, str]) -> tuple[str, ...]:
+    """The 45 observation names for a task's command names."""
+    return (
+        ("ang_vel_x", "ang_vel_y", "ang_vel_z", "gravity_x", "gravity_y", "gravity_z")
+        + tuple(f"cmd_{c}" for c in command_names)
+        + tuple(f"{j}_pos" for j in _SHORT)
+        + tuple(f"{j}_vel" for j in _SHORT)
+        + tuple(f"{j}_action" for j in _SHORT)
+    )
+
+
+OBS_NAMES = obs_names(("vx", "vy", "yaw_rate"))
+"""Observation names of the velocity task (the other tasks differ in the three ``cmd_`` entries only)."""
+OBS_NAMES_BY_TASK = {
+    "velocity": OBS_NAMES,
+    "angle": obs_names(("roll", "pitch", "yaw_rate")),
+    "jump": obs_names(("height", "unused_1", "unused_2")),
+}
+OBS_JOINT_POS = 9
+"""Index of the first joint position in the observation."""
+OBS_JOINT_VEL = 21
+"""Index of the first joint velocity in the observation."""
+
+
+class Go1Env:
+    """``N`` Go1s doing one :class:`~bfc.envs.go1.tasks.Task` (see the module docstring for the MDP).
+
+    Args:
+        num_envs: Number of envs ``N``.
+        device: Torch device of every tensor in and out (physics runs on the CPU backend regardless).
+        task: Commands and reward terms (the subclasses pass theirs).
+        domain_rand: Randomise physics, initial joints, pushes and observation noise (training); ``False``
+            is the evaluation setting. Default: ``not eval_mode``.
+        eval_mode: Shorthand for ``domain_rand=False``.
+        obs_noise: Override whether observation noise is added (default: ``domain_rand``).
+        pushes: Override whether pushes happen (default: ``domain_rand``).
+        kp: PD stiffness (N m / rad).
+        kd: PD damping (N m s / rad).
+        clip_actions: Actions are clipped to ``[-clip_actions, clip_actions]`` (legged_gym: 100).
+        episode_length_s: Time-out (s).
+        dr_config: Randomisation ranges.
+        backend: A physics backend for ``N`` envs (default: :class:`MujocoCpuBackend`).
+        nthread: Threads of the default backend.
+        pd_in_physics: PD law inside MuJoCo (default) or in NumPy between substeps (default backend only).
+    """
+
+    num_obs = 45
+    num_actions = NUM_JOINTS
+    decimation = 4
+    env_id = "bfc/Go1"
+
+    def __init__(
+        self,
+        num_envs: int = 16,
+        device: str | torch.device = "cpu",
+        *,
+        task: Task | None = None,
+        domain_rand: bool | None = None,
+        eval_mode: bool = False,
+        obs_noise: bool | None = None,
+        pushes: bool | None = None,
+        kp: float = 20.0,
+        kd: float = 0.5,
+        clip_actions: float = 100.0,
+        episode_length_s: float = 20.0,
+        dr_config: DomainRandConfig | None = None,
+        backend: PhysicsBackend | None = None,
+        nthread: int | None = None,
+        pd_in_physics: bool = True,
+    ) -> None:
+        self.num_envs = num_envs
+        self.device = torch.device(device)
+        self.task = task if task is not None else velocity_task()
+        self.domain_rand = (not eval_mode) if domain_rand is None else bool(domain_rand)
+        self.obs_noise = self.domain_rand if obs_noise is None else bool(obs_noise)
+        self.pushes = self.domain_rand if pushes is None else bool(pushes)
+        self.kp, self.kd = float(kp), float(kd)
+        self.clip_actions = float(clip_actions)
+        self.dr = dr_config or DomainRandConfig()
+        self.physics = backend or MujocoCpuBackend(num_envs, nthread=nthread, pd_in_physics=pd_in_physics, kp=kp, kd=kd)
+        self.dt = self.decimation * self.physics.physics_dt
+        self.max_episode_length = math.ceil(episode_length_s / self.dt - 1e-9)
+        self.obs_names = obs_names(self.task.command_names)
+        self._resample_steps = max(1, round(self.task.resample_time_s / self.dt))
+        self._push_steps = max(1, round(self.dr.push_interval_s / self.dt))
+
+        dev, n = self.device, num_envs
+        self.generator = torch.Generator(device=dev)
+        self.generator.manual_seed(0)
+        self.default_joint_pos = torch.tensor(DEFAULT_POSE, dtype=torch.float32, device=dev)
+        scale = torch.full((NUM_JOINTS,), ACTION_SCALE, device=dev)
+        scale[0::3] *= HIP_ACTION_FACTOR
+        self.action_scale = scale
+        """Radians of joint target per action unit. Shape: ``[12]``."""
+        self.obs_scales = torch.tensor(
+            [OBS_SCALE_ANG_VEL] * 3 + [1.0] * 3 + [1.0] * 3 + [1.0] * 12 + [OBS_SCALE_JOINT_VEL] * 12 + [1.0] * 12,
+            device=dev,
+        )
+        """Scale of each observation entry. Shape: ``[45]``."""
+        d = self.dr
+        self.noise_scales = torch.tensor(
+            [d.noise_ang_vel * OBS_SCALE_ANG_VEL] * 3
+            + [d.noise_gravity] * 3
+            + [0.0] * 3
+            + [d.noise_joint_pos] * 12
+            + [d.noise_joint_vel * OBS_SCALE_JOINT_VEL] * 12
+            + [0.0] * 12,
+            device=dev,
+        )
+        """Half-width of the uniform noise on each observation entry (applied when ``obs_noise``). Shape: ``[45]``."""
+
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
+        self.commands = torch.zeros(n, 3, device=dev)
+        self.actions = torch.zeros(n, NUM_JOINTS, device=dev)
+        self.last_joint_vel = torch.zeros(n, NUM_JOINTS, device=dev)
+        self.feet_air_time = torch.zeros(n, 4, device=dev)
+        self.last_feet_contact = torch.zeros(n, 4, dtype=torch.bool, device=dev)
+        self.params: PhysicsParams = nominal_params(n, self.kp, self.kd, dev)
+        """The physical parameters each env currently runs with."""
+        self._all = torch.arange(n, device=dev)
+        self._gravity = torch.tensor([[0.0, 0.0, -1.0]], device=dev)
+        self._reset_envs(self._all)
+
+    # -- state ------------------------------------------------------------------------------------------------
+    def _state(self, ids: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        qpos, qvel = self.physics.qpos, self.physics.qvel
+        if ids is not None:
+            rows = ids.cpu()
+            qpos, qvel = qpos[rows], qvel[rows]
+        return qpos.to(self.device, torch.float32), qvel.to(self.device, torch.float32)
+
+    def _observe(self, ids: torch.Tensor | None = None) -> torch.Tensor:
+        """Observations of envs ``ids`` (all when ``None``), noise included when on. Shape: ``[n, 45]``."""
+        qpos, qvel = self._state(ids)
+        sel = slice(None) if ids is None else ids
+        gravity = quat_rotate_inverse(qpos[:, 3:7], self._gravity_dir(qpos.shape[0]))
+        obs = torch.cat(
+            [
+                qvel[:, 3:6],
+                gravity,
+                self.commands[sel],
+                qpos[:, 7:] - self.default_joint_pos,
+                qvel[:, 6:],
+                self.actions[sel],
+            ],
+            dim=1,
+        )
+        obs = obs * self.obs_scales
+        if self.obs_noise:
+            noise = 2.0 * torch.rand(obs.shape, generator=self.generator, device=self.device) - 1.0
+            obs = obs + noise * self.noise_scales
+        return obs
+
+    def _gravity_dir(self, n: int) -> torch.Tensor:
+        return self._gravity.expand(n, 3)
+
+    # -- resets -----------------------------------------------------------------------------------------------
+    def _reset_envs(self, ids: torch.Tensor) -> None:
+        n = int(ids.numel())
+        if n == 0:
+            return
+        dev = self.device
+        if self.domain_rand:
+            params = sample_params(n, self.dr, self.kp, self.kd, self.generator, dev)
+            offset = self.dr.init_joint_offset
+            joints = self.default_joint_pos + offset * (
+                2.0 * torch.rand(n, NUM_JOINTS, generator=self.generator, device=dev) - 1.0
+            )
+        else:
+            params = nominal_params(n, self.kp, self.kd, dev)
+            joints = self.default_joint_pos.expand(n, NUM_JOINTS)
+        self.physics.set_params(ids, params)
+        for f in dataclasses.fields(PhysicsParams):
+            getattr(self.params, f.name)[ids] = getattr(params, f.name)
+        qpos = torch.zeros(n, self.physics.nq, dtype=torch.float64)
+        qpos[:, 2] = INIT_HEIGHT
+        qpos[:, 3] = 1.0
+        qpos[:, 7:] = joints.double().cpu()
+        self.physics.reset(ids, qpos, torch.zeros(n, self.physics.nv, dtype=torch.float64))
+        self.commands[ids] = self.task.sample_commands(n, self.generator, dev)
+        self.actions[ids] = 0.0
+        self.last_joint_vel[ids] = 0.0
+        self.feet_air_time[ids] = 0.0
+        self.last_feet_contact[ids] = False
+        self.episode_length_buf[ids] = 0
+
+    def reset(self, seed: int | None = None) -> torch.Tensor:
+        """Reset every env (re-seeding the generator when ``seed`` is given). Returns ``[N, 45]``."""
+        if seed is not None:
+            self.generator.manual_seed(seed)
+        self._reset_envs(self._all)
+        return self._observe()
+
+    # -- stepping ---------------------------------------------------------------------------------------------
+    def step(self, actions: torch.Tensor) -> BatchedStep:
+        """Advance one control period (4 physics steps).
+
+        Args:
+            actions: Shape ``[N, 12]``; clipped to ``+-clip_actions``.
+
+        Returns:
+            The step (see :class:`bfc.envs.batched.BatchedStep`); ``log`` holds ``reward/<term>``, ``energy``
+            and ``energy_abs``, each ``[N]``.
+        """
+        dev = self.device
+        actions = torch.clamp(actions.to(dev, torch.float32), -self.clip_actions, self.clip_actions)
+        q_target = self.default_joint_pos + self.action_scale * actions
+        phys = self.physics.step(q_target.double(), self.decimation)
+        self.episode_length_buf += 1
+
+        qpos, qvel = self._state()
+        quat = qpos[:, 3:7]
+        joint_vel = qvel[:, 6:]
+        contacts = phys.contacts.to(dev).any(dim=0)  # [N, 5]: any of the substeps
+        trunk_contact, feet_contact = contacts[:, 0], contacts[:, 1:]
+        contact_filt = feet_contact | self.last_feet_contact  # legged_gym's feet air time bookkeeping
+        first_contact = (self.feet_air_time > 0.0) & contact_filt
+        self.feet_air_time += self.dt
+        air_time = self.feet_air_time.clone()
+        self.feet_air_time *= ~contact_filt
+        self.last_feet_contact = feet_contact
+
+        work = phys.joint_torque * (phys.joint_pos[1:] - phys.joint_pos[:-1])  # [S, N, 12], float64
+        energy = work.sum(dim=(0, 2)).to(dev, torch.float32)
+        energy_abs = work.abs().sum(dim=(0, 2)).to(dev, torch.float32)
+
+        state = Go1State(
+            dt=self.dt,
+            base_height=qpos[:, 2],
+            base_lin_vel=quat_rotate_inverse(quat, qvel[:, 0:3]),
+            base_ang_vel=qvel[:, 3:6],
+            projected_gravity=quat_rotate_inverse(quat, self._gravity_dir(self.num_envs)),
+            joint_pos=qpos[:, 7:],
+            joint_vel=joint_vel,
+            last_joint_vel=self.last_joint_vel,
+            joint_torque=phys.joint_torque[-1].to(dev, torch.float32),
+            actions=actions,
+            last_actions=self.actions,
+            commands=self.commands,
+            trunk_contact=trunk_contact,
+            feet_first_contact=first_contact,
+            feet_air_time=air_time,
+        )
+        reward, terms = self.task.reward(state)
+        roll, pitch = roll_pitch(quat)
+        terminated = trunk_contact | (roll.abs() > TILT_LIMIT) | (pitch.abs() > TILT_LIMIT)
+        truncated = (self.episode_length_buf >= self.max_episode_length) & ~terminated
+        done = terminated | truncated
+        self.actions = actions
+        self.last_joint_vel = joint_vel
+
+        running = ~done
+        resample = torch.nonzero(running & (self.episode_length_buf % self._resample_steps == 0)).flatten()
+        if resample.numel():
+            self.commands[resample] = self.task.sample_commands(int(resample.numel()), self.generator, dev)
+        if self.pushes:
+            self._push(torch.nonzero(running & (self.episode_length_buf % self._push_steps == 0)).flatten())
+
+        final_obs = self._observe()
+        obs = final_obs
+        done_ids = torch.nonzero(done).flatten()
+        if done_ids.numel():
+            self._reset_envs(done_ids)
+            obs = final_obs.clone()
+            obs[done_ids] = self._observe(done_ids)
+        log = {f"reward/{name}": value for name, value in terms.items()}
+        log["energy"] = energy
+        log["energy_abs"] = energy_abs
+        return BatchedStep(
+            obs=obs, reward=reward, terminated=terminated, truncated=truncated, final_obs=final_obs, log=log
+        )
+
+    def _push(self, ids: torch.Tensor) -> None:
+        """Set the base x, y velocity of envs ``ids`` to a uniform draw in ``+-push_velocity`` (m/s)."""
+        n = int(ids.numel())
+        if n == 0:
+            return
+        rows = ids.cpu()
+        qvel = self.physics.qvel[rows].clone()
+        kick = (2.0 * torch.rand(n, 2, generator=self.generator, device=self.device) - 1.0) * self.dr.push_velocity
+        qvel[:, 0:2] = kick.double().cpu()
+        self.physics.set_qvel(ids, qvel)
+
+    # -- bfc ---------------------------------------------------------------------------------------------------
+    def nominal_obs(self) -> torch.Tensor:
+        """The noise-free observation at rest in the default pose, level, zero command and action. Shape: ``[45]``."""
+        obs = torch.zeros(self.num_obs, device=self.device)
+        obs[5] = -1.0
+        return obs
+
+    def bfc_env_info(self) -> EnvInfo:
+        """Observation layout and joint limits for bfc's resolver.
+
+        Joint ``j``'s slot: ``obs[9 + j] = 1.0 * (q_j - q_default_j)``, ``obs[21 + j] = 0.05 * qd_j``. The
+        description is the MJCF's (``robots/go1/scene.xml``: Menagerie joint ranges) with the default pose as
+        the nominal pose. ``reset_obs`` is :meth:`nominal_obs`.
+        """
+        from bfc.robot import load_mjcf
+
+        description = load_mjcf(SCENE_PATH)
+        by_name = {j.name: j for j in description.joints}
+        joints = []
+        slots = {}
+        for j, name in enumerate(JOINT_NAMES):
+            joints.append(
+                dataclasses.replace(
+                    by_name[name],
+                    nominal=float(DEFAULT_POSE[j]),
+                    obs_index=OBS_JOINT_POS + j,
+                    obs_vel_index=OBS_JOINT_VEL + j,
+                )
+            )
+            slots[name] = JointSlot(
+                obs_index=OBS_JOINT_POS + j,
+                obs_vel_index=OBS_JOINT_VEL + j,
+                offset=float(DEFAULT_POSE[j]),
+                scale=1.0,
+                vel_scale=OBS_SCALE_JOINT_VEL,
+            )
+        description = dataclasses.replace(
+            description,
+            joints=tuple(joints),
+            nominal_source="Go1Env default pose (hip -0.1 right / +0.1 left, thigh 0.8 front / 1.0 rear, calf -1.5)",
+        )
+        return EnvInfo(
+            env_id=self.env_id,
+            obs_dim=self.num_obs,
+            dt=self.dt,
+            dt_source=f"Go1Env.dt (decimation {self.decimation} x {self.physics.physics_dt} s physics)",
+            joints=slots,
+            description=description,
+            obs_names=self.obs_names,
+            reset_obs=tuple(float(v) for v in self.nominal_obs()),
+        )
+
+    def close(self) -> None:
+        """Release the physics backend."""
+        self.physics.close()
+
+
+class Go1VelocityEnv(Go1Env):
+    """Velocity tracking (``bfc/Go1-Velocity``): commands ``(vx, vy, yaw_rate)``; see :func:`velocity_task`.
+
+    Example:
+        >>> env = Go1VelocityEnv(num_envs=2, domain_rand=False)
+        >>> out = env.step(torch.zeros(2, 12))
+        >>> tuple(out.obs.shape), sorted(out.log)[:2]
+        ((2, 45), ['energy', 'energy_abs'])
+        >>> env.close()
+    """
+
+    env_id = "bfc/Go1-Velocity"
+
+    def __init__(
+        self,
+        num_envs: int = 16,
+        device: str | torch.device = "cpu",
+        *,
+        lin_vel_x: tuple[float, float] = (-1.0, 1.0),
+        lin_vel_y: tuple[float, float] = (-0.5, 0.5),
+        ang_vel_yaw: tuple[float, float] = (-1.0, 1.0),
+        resample_time_s: float = 4.0,
+        reward_scales: dict[str, float] | None = None,
+        reward_params: dict[str, dict[str, float]] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        task = velocity_task(lin_vel_x, lin_vel_y, ang_vel_yaw, resample_time_s, reward_scales, reward_params)
+        super().__init__(num_envs, device, task=task, **kwargs)
+
+
+class Go1AngleEnv(Go1Env):
+    """Angle tracking (``bfc/Go1-Angle``): commands ``(roll, pitch, yaw_rate)``; see :func:`angle_task`."""
+
+    env_id = "bfc/Go1-Angle"
+
+    def __init__(
+        self,
+        num_envs: int = 16,
+        device: str | torch.device = "cpu",
+        *,
+        roll: tuple[float, float] = (-0.3, 0.3),
+        pitch: tuple[float, float] = (-0.3, 0.3),
+        ang_vel_yaw: tuple[float, float] = (-1.0, 1.0),
+        resample_time_s: float = 4.0,
+        reward_scales: dict[str, float] | None = None,
+        reward_params: dict[str, dict[str, float]] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        task = angle_task(roll, pitch, ang_vel_yaw, resample_time_s, reward_scales, reward_params)
+        super().__init__(num_envs, device, task=task, **kwargs)
+
+
+class Go1JumpEnv(Go1Env):
+    """Jumping (``bfc/Go1-Jump``): a commanded trunk height; see :func:`jump_task`."""
+
+    env_id = "bfc/Go1-Jump"
+
+    def __init__(
+        self,
+        num_envs: int = 16,
+        device: str | torch.device = "cpu",
+        *,
+        height: tuple[float, float] = (0.27, 0.45),
+        resample_time_s: float = 4.0,
+        reward_scales: dict[str, float] | None = None,
+        reward_params: dict[str, dict[str, float]] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        task = jump_task(height, resample_time_s, reward_scales, reward_params)
+        super().__init__(num_envs, device, task=task, **kwargs)

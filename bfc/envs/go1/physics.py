@@ -1,0 +1,306 @@
+"""Physics backends: step ``N`` Go1s with a joint PD law applied at every physics step.
+
+The env talks to a :class:`PhysicsBackend` in torch tensors only; a backend may work in anything inside
+(the MuJoCo CPU backend here works in NumPy, a mujoco-warp GPU backend would work in warp arrays on the GPU
+and hand out torch views). What every backend must do each physics step, per env ``i`` and joint ``j``::
+
+    tau_ij = clip(s_ij * (Kp_ij * (q*_ij - q_ij) - Kd_ij * qd_ij), -limit_j, limit_j)
+
+with the joint target ``q*`` held over the ``substeps`` of one :meth:`PhysicsBackend.step`, the per-env
+gains ``Kp``, ``Kd`` and motor strength ``s`` set by :meth:`PhysicsBackend.set_params`, and the actuator
+force range ``limit`` (23.7 N m hip and thigh, 35.55 N m calf).
+
+:class:`MujocoCpuBackend` holds one ``MjModel`` per env (so friction, trunk mass, COM and gains can differ
+per env) and a few ``MjData`` (one per thread), and steps all envs with ``mujoco.rollout.Rollout``, which runs
+``mj_step`` in C threads. Two ways to apply the PD law, chosen by ``pd_in_physics``:
+
+- ``True`` (default, fastest): the actuators are PD servos (``gain = s Kp``, ``bias = [0, -s Kp, -s Kd]``,
+  force range = torque limit), so MuJoCo evaluates the law itself at every ``mj_step`` and one rollout call
+  covers all ``substeps``. With MuJoCo's (explicit) Euler integrator this is the same law as computing the
+  torque outside: nothing of the D term is integrated implicitly.
+- ``False``: torque motors, the law computed batched in NumPy between single-substep rollout calls
+  (``substeps`` rollout calls per step; about half the speed; kept as the reference the tests compare to).
+
+MuJoCo forces two per-env Python loops, both outside the stepping hot path: writing randomised parameters
+into each env's ``MjModel`` (:meth:`MujocoCpuBackend.set_params`, only for the envs being reset), and the
+list of models handed to the rollout (built once). ``Rollout`` starts every call from the given states with a
+zero constraint warm start, so the solver starts cold once per policy step (not once per physics step).
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import mujoco
+import numpy as np
+import torch
+from mujoco import rollout
+
+from bfc.envs.go1.model import CONTACT_GEOMS, NUM_JOINTS, TORQUE_LIMITS, build_model
+
+__all__ = ["MujocoCpuBackend", "PhysicsBackend", "PhysicsParams", "PhysicsStep"]
+
+_FULLPHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@dataclass
+class PhysicsParams:
+    """Per-env physical parameters (domain randomisation), for ``n`` envs."""
+
+    friction: torch.Tensor
+    """Sliding friction of the floor and of every robot collision geom. Shape: ``[n]``."""
+    added_mass: torch.Tensor
+    """Mass added to the trunk (kg). Shape: ``[n]``."""
+    com_offset: torch.Tensor
+    """Offset added to the trunk's centre of mass, trunk frame (m). Shape: ``[n, 3]``."""
+    kp: torch.Tensor
+    """PD stiffness (N m / rad). Shape: ``[n, 12]``."""
+    kd: torch.Tensor
+    """PD damping (N m s / rad). Shape: ``[n, 12]``."""
+    motor_strength: torch.Tensor
+    """Torque scale ``s`` applied to the PD torque before clipping. Shape: ``[n, 12]``."""
+
+
+@dataclass
+class PhysicsStep:
+    """What the physics did during one :meth:`PhysicsBackend.step` of ``S`` substeps."""
+
+    joint_pos: torch.Tensor
+    """Joint positions at the start and after each substep. Shape: ``[S + 1, N, 12]``."""
+    joint_torque: torch.Tensor
+    """Joint torque applied during each substep (after clipping). Shape: ``[S, N, 12]``."""
+    contacts: torch.Tensor
+    """Floor contact of the trunk and the four feet (:data:`~bfc.envs.go1.model.CONTACT_GEOMS` order) at the
+    start of each substep. Shape: ``[S, N, 5]``, bool."""
+
+
+@runtime_checkable
+class PhysicsBackend(Protocol):
+    """``N`` simulated Go1s; every tensor in and out is a torch tensor (float64 for states)."""
+
+    num_envs: int
+    """Number of envs ``N``."""
+    nq: int
+    """Length of ``qpos`` (19: free joint position and quaternion ``w, x, y, z``, then 12 joints)."""
+    nv: int
+    """Length of ``qvel`` (18: free joint linear velocity in the world frame, angular velocity in the body
+    frame, then 12 joints)."""
+    physics_dt: float
+    """Physics time step (s)."""
+
+    @property
+    def qpos(self) -> torch.Tensor:
+        """Positions. Shape: ``[N, nq]``."""
+        ...
+
+    @property
+    def qvel(self) -> torch.Tensor:
+        """Velocities. Shape: ``[N, nv]``."""
+        ...
+
+    def reset(self, ids: torch.Tensor, qpos: torch.Tensor, qvel: torch.Tensor) -> None:
+        """Set the state of envs ``ids`` (``[n]``) to ``qpos`` ``[n, nq]``, ``qvel`` ``[n, nv]``."""
+        ...
+
+    def set_qvel(self, ids: torch.Tensor, qvel: torch.Tensor) -> None:
+        """Overwrite the velocities of envs ``ids`` (``[n]``) with ``qvel`` ``[n, nv]`` (pushes)."""
+        ...
+
+    def set_params(self, ids: torch.Tensor, params: PhysicsParams) -> None:
+        """Set the physical parameters of envs ``ids`` (``[n]``)."""
+        ...
+
+    def step(self, q_target: torch.Tensor, substeps: int) -> PhysicsStep:
+        """Advance ``substeps`` physics steps with joint targets ``q_target`` ``[N, 12]`` held (PD every step)."""
+        ...
+
+    def close(self) -> None:
+        """Release threads and memory."""
+        ...
+
+
+class MujocoCpuBackend:
+    """``N`` Go1s on the CPU: one ``MjModel`` per env, stepped by ``mujoco.rollout`` in C threads.
+
+    Args:
+        num_envs: Number of envs ``N``.
+        nthread: Rollout threads; default ``min(os.cpu_count(), N)``, and ``0`` (the calling thread) for ``N = 1``.
+        pd_in_physics: PD law inside MuJoCo's actuators (default) or in NumPy between substeps (see the module
+            docstring).
+        kp: Initial stiffness of every env until :meth:`set_params` (N m / rad).
+        kd: Initial damping (N m s / rad).
+
+    Example:
+        >>> backend = MujocoCpuBackend(num_envs=2)
+        >>> out = backend.step(torch.zeros(2, 12, dtype=torch.float64), substeps=4)
+        >>> tuple(out.joint_pos.shape), tuple(out.joint_torque.shape), tuple(out.contacts.shape)
+        ((5, 2, 12), (4, 2, 12), (4, 2, 5))
+        >>> backend.close()
+    """
+
+    def __init__(
+        self,
+        num_envs: int,
+        nthread: int | None = None,
+        pd_in_physics: bool = True,
+        kp: float = 20.0,
+        kd: float = 0.5,
+    ) -> None:
+        self.num_envs = num_envs
+        self.pd_in_physics = pd_in_physics
+        base = build_model(pd_in_physics=pd_in_physics)
+        self.base_model = base
+        self.nq, self.nv = int(base.nq), int(base.nv)
+        self.physics_dt = float(base.opt.timestep)
+        self.models = [copy.copy(base) for _ in range(num_envs)]
+        if nthread is None:
+            nthread = 0 if num_envs == 1 else min(os.cpu_count() or 1, num_envs)
+        self.nthread = nthread
+        """Rollout threads (0: the calling thread)."""
+        self._rollout = rollout.Rollout(nthread=nthread)
+        self._datas = [mujoco.MjData(base) for _ in range(max(nthread, 1))]
+
+        self._nstate = mujoco.mj_stateSize(base, _FULLPHYSICS)
+        data = mujoco.MjData(base)
+        mujoco.mj_resetDataKeyframe(base, data, base.key("home").id)
+        state0 = np.empty(self._nstate)
+        mujoco.mj_getState(base, data, state0, _FULLPHYSICS)
+        self._state = np.tile(state0, (num_envs, 1))  # [N, nstate]: time, qpos, qvel, (no act / mocap)
+        self._qpos = torch.from_numpy(self._state[:, 1 : 1 + self.nq])
+        self._qvel = torch.from_numpy(self._state[:, 1 + self.nq : 1 + self.nq + self.nv])
+        self._joint_q = slice(1 + 7, 1 + 7 + NUM_JOINTS)
+        self._joint_qd = slice(1 + self.nq + 6, 1 + self.nq + 6 + NUM_JOINTS)
+
+        self._contact_cols = np.array([base.sensor(f"{g}_floor_contact").adr[0] for g in CONTACT_GEOMS])
+        self._torque_cols = np.array([base.sensor(f"{base.actuator(a).name}_torque").adr[0] for a in range(base.nu)])
+        self._friction_geoms = np.array(
+            [g for g in range(base.ngeom) if base.geom_contype[g] or base.geom_conaffinity[g]]
+        )
+        self._trunk = base.body("trunk").id
+        self._trunk_mass = float(base.body_mass[self._trunk])
+        self._trunk_com = base.body_ipos[self._trunk].copy()
+        self._limits = TORQUE_LIMITS.copy()
+        # NumPy copies of the gains, used by the NumPy PD path (the actuator path reads them from the models).
+        self._kp = np.full((num_envs, NUM_JOINTS), kp)
+        self._kd = np.full((num_envs, NUM_JOINTS), kd)
+        self._strength = np.ones((num_envs, NUM_JOINTS))
+        self._write_gains(np.arange(num_envs))
+        self._buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    # -- state -----------------------------------------------------------------------------------------------
+    @property
+    def qpos(self) -> torch.Tensor:
+        """Positions (a view of the backend's state; do not write). Shape: ``[N, 19]``, float64."""
+        return self._qpos
+
+    @property
+    def qvel(self) -> torch.Tensor:
+        """Velocities (a view of the backend's state; do not write). Shape: ``[N, 18]``, float64."""
+        return self._qvel
+
+    def reset(self, ids: torch.Tensor, qpos: torch.Tensor, qvel: torch.Tensor) -> None:
+        """Set the state of envs ``ids`` ``[n]`` (time back to 0). ``qpos``: ``[n, 19]``; ``qvel``: ``[n, 18]``."""
+        rows = ids.cpu().numpy()
+        self._state[rows, 0] = 0.0
+        self._state[rows, 1 : 1 + self.nq] = qpos.detach().cpu().numpy()
+        self._state[rows, 1 + self.nq : 1 + self.nq + self.nv] = qvel.detach().cpu().numpy()
+
+    def set_qvel(self, ids: torch.Tensor, qvel: torch.Tensor) -> None:
+        """Overwrite the velocities of envs ``ids`` ``[n]`` with ``qvel`` ``[n, 18]``."""
+        self._state[ids.cpu().numpy(), 1 + self.nq : 1 + self.nq + self.nv] = qvel.detach().cpu().numpy()
+
+    # -- parameters ------------------------------------------------------------------------------------------
+    def _write_gains(self, rows: np.ndarray) -> None:
+        if not self.pd_in_physics:
+            return
+        for i in rows:  # one MjModel per env: MuJoCo has no batched model parameters on the CPU
+            model = self.models[i]
+            stiffness = self._strength[i] * self._kp[i]
+            model.actuator_gainprm[:, 0] = stiffness
+            model.actuator_biasprm[:, 1] = -stiffness
+            model.actuator_biasprm[:, 2] = -self._strength[i] * self._kd[i]
+
+    def set_params(self, ids: torch.Tensor, params: PhysicsParams) -> None:
+        """Write per-env parameters into the models of envs ``ids`` ``[n]`` (a Python loop over ``ids``)."""
+        rows = ids.cpu().numpy()
+        friction = params.friction.detach().cpu().double().numpy()
+        mass = self._trunk_mass + params.added_mass.detach().cpu().double().numpy()
+        com = self._trunk_com + params.com_offset.detach().cpu().double().numpy()
+        self._kp[rows] = params.kp.detach().cpu().double().numpy()
+        self._kd[rows] = params.kd.detach().cpu().double().numpy()
+        self._strength[rows] = params.motor_strength.detach().cpu().double().numpy()
+        for k, i in enumerate(rows):
+            model = self.models[i]
+            model.geom_friction[self._friction_geoms, 0] = friction[k]
+            model.body_mass[self._trunk] = mass[k]
+            model.body_ipos[self._trunk] = com[k]
+        self._write_gains(rows)
+
+    def model_params(self, env: int) -> dict[str, np.ndarray]:
+        """The parameters env ``env``'s model holds (for tests and inspection)."""
+        model = self.models[env]
+        return {
+            "friction": model.geom_friction[self._friction_geoms, 0].copy(),
+            "trunk_mass": np.array(model.body_mass[self._trunk]),
+            "trunk_com": model.body_ipos[self._trunk].copy(),
+            "kp": self._kp[env].copy(),
+            "kd": self._kd[env].copy(),
+            "motor_strength": self._strength[env].copy(),
+            "actuator_gain": model.actuator_gainprm[:, 0].copy(),
+            "actuator_bias": model.actuator_biasprm[:, :3].copy(),
+        }
+
+    # -- stepping --------------------------------------------------------------------------------------------
+    def _out(self, nstep: int) -> tuple[np.ndarray, np.ndarray]:
+        if nstep not in self._buffers:
+            n = self.num_envs
+            self._buffers[nstep] = (
+                np.empty((n, nstep, self._nstate)),
+                np.empty((n, nstep, self.base_model.nsensordata)),
+            )
+        return self._buffers[nstep]
+
+    def _pd_torque(self, q_target: np.ndarray) -> np.ndarray:
+        q, qd = self._state[:, self._joint_q], self._state[:, self._joint_qd]
+        tau = self._strength * (self._kp * (q_target - q) - self._kd * qd)
+        return np.clip(tau, -self._limits, self._limits)
+
+    def step(self, q_target: torch.Tensor, substeps: int) -> PhysicsStep:
+        """Advance ``substeps`` physics steps holding joint targets ``q_target`` ``[N, 12]``."""
+        target = np.ascontiguousarray(q_target.detach().cpu().double().numpy())
+        joint_pos = np.empty((substeps + 1, self.num_envs, NUM_JOINTS))
+        joint_pos[0] = self._state[:, self._joint_q]
+        if self.pd_in_physics:
+            state, sensors = self._out(substeps)
+            control = np.ascontiguousarray(np.broadcast_to(target[:, None, :], (self.num_envs, substeps, NUM_JOINTS)))
+            self._rollout.rollout(
+                self.models, self._datas, self._state, control, nstep=substeps, state=state, sensordata=sensors,
+                skip_checks=True,
+            )  # fmt: skip
+            self._state[:] = state[:, -1]
+            joint_pos[1:] = state[:, :, self._joint_q].transpose(1, 0, 2)
+            sensors_t = sensors.transpose(1, 0, 2)  # [S, N, nsensordata]
+        else:
+            state, sensor_row = self._out(1)
+            sensors_t = np.empty((substeps, self.num_envs, self.base_model.nsensordata))
+            for k in range(substeps):  # the NumPy PD law must run between physics steps
+                control = self._pd_torque(target)[:, None, :]
+                self._rollout.rollout(
+                    self.models, self._datas, self._state, control, nstep=1, state=state, sensordata=sensor_row,
+                    skip_checks=True,
+                )  # fmt: skip
+                self._state[:] = state[:, 0]
+                joint_pos[k + 1] = self._state[:, self._joint_q]
+                sensors_t[k] = sensor_row[:, 0]
+        return PhysicsStep(
+            joint_pos=torch.from_numpy(joint_pos),
+            joint_torque=torch.from_numpy(np.ascontiguousarray(sensors_t[:, :, self._torque_cols])),
+            contacts=torch.from_numpy(sensors_t[:, :, self._contact_cols] > 0.0),
+        )
+
+    def close(self) -> None:
+        """Stop the rollout threads."""
+        self._rollout.close()

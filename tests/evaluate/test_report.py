@@ -1,0 +1,279 @@
+"""``bfc report``: the comparison table, relative numbers, CIs and plots, on hand-written fake runs."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from bfc.evaluate.report import (
+    binned_curve,
+    bootstrap_ratio,
+    build_summary,
+    compare_command,
+    format_seeds,
+    render_report_markdown,
+    summary_json,
+    write_report,
+)
+
+REPO = Path(__file__).resolve().parents[2]
+BUDGET = 1000
+PLOTS = ("curve_velocity.png", "terms.png", "violations.png")
+
+# Walker-style fixture: velocity curve of each run = c * (k + 1) / 20 in bin k; eval actuation coefficient.
+CURVE_C = {"vanilla": [1.0, 2.5, 3.5], "quadratic": [5.0, 7.0, 100.0], "exponential": [0.5, 0.6, 0.7]}
+EVAL_AC = {"vanilla": [10.0, 12.0, 14.0], "quadratic": [6.0, 9.0, 1000.0], "exponential": [8.0, 10.0, 1.0]}
+RUNNING = ("quadratic", 2)
+MISSING = ("exponential", 2)
+
+
+def _episode(t: int, velocity: float | None, ret: float) -> dict[str, Any]:
+    return {
+        "timesteps": t, "env": 0, "length": 50, "return_shaped": ret - 1.0, "return_vanilla": ret,
+        "return_barrier": -1.0, "return_barrier/joints": -1.0, "energy": 100.0, "energy_abs": 120.0,
+        "mean_velocity": velocity, "actuation_coefficient": None if velocity is None else 100.0 / velocity**2,
+        "action_change": 0.1, "action_max": 1.0, "violation_fraction": 0.2, "max_excess": 0.01,
+    }  # fmt: skip
+
+
+def write_run(
+    root: Path,
+    variant: str,
+    seed: int,
+    curve: list[float],
+    eval_mean: dict[str, float | None] | None,
+    status: str = "finished",
+    stabilise: dict[str, list] | None = None,
+    velocity: bool = True,
+) -> None:
+    """A run directory with 20 training episodes, one per curve bin (at its middle), and an eval summary."""
+    root.mkdir(parents=True)
+    done = BUDGET if status == "finished" else BUDGET // 2
+    info = {
+        "run_id": f"seed_{seed}", "env_id": "Fake-v0" if velocity else "CartPole-v1", "variant": variant,
+        "seed": seed, "timesteps": BUDGET, "timesteps_done": done, "status": status, "wall_time_s": 12.0,
+        "trainer": {"algo": "sb3.td3", "eval_episodes": 2}, "versions": {"bfc": "0.1.0", "numpy": np.__version__},
+    }  # fmt: skip
+    (root / "run.json").write_text(json.dumps(info))
+    rows = [_episode(50 * k + 25, v if velocity else None, v) for k, v in enumerate(curve)]
+    (root / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    if eval_mean is not None:
+        mean = _episode(0, 1.0 if velocity else None, 10.0) | eval_mean
+        summary: dict[str, Any] = {"episodes": 2, "seed": 10_000, "mean": mean, "std": {}, "per_episode": [mean]}
+        if stabilise is not None:
+            summary["stabilise"] = stabilise
+        (root / "eval").mkdir()
+        (root / "eval" / "summary.json").write_text(json.dumps(summary))
+
+
+def write_compare(out: Path, variants: list[str], seeds: list[int]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    data = {"spec": "/specs/fake.yaml", "variants": variants, "seeds": seeds, "timesteps": BUDGET, "jobs": 2}
+    (out / "compare.json").write_text(json.dumps(data))
+
+
+def ramp(c: float) -> list[float]:
+    return [c * (k + 1) / 20 for k in range(20)]
+
+
+def make_walker_dir(out: Path) -> Path:
+    """3 variants x 3 seeds; quadratic/seed_2 running (with numbers that would skew), exponential/seed_2 missing."""
+    write_compare(out, list(CURVE_C), [0, 1, 2])
+    for variant, cs in CURVE_C.items():
+        for seed, c in enumerate(cs):
+            if (variant, seed) == MISSING:
+                continue
+            status = "running" if (variant, seed) == RUNNING else "finished"
+            ac = EVAL_AC[variant][seed]
+            write_run(out / variant / f"seed_{seed}", variant, seed, ramp(c), {"actuation_coefficient": ac}, status)
+    return out
+
+
+@pytest.fixture
+def walker_dir(tmp_path: Path) -> Path:
+    return make_walker_dir(tmp_path / "cmp")
+
+
+@pytest.fixture(scope="module")
+def walker_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    """One report of the walker fixture, shared by the read-only tests (plots are the slow part)."""
+    out = make_walker_dir(tmp_path_factory.mktemp("walker") / "cmp")
+    write_report(out, evaluate=False)
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_report_marks_unfinished_and_missing_seeds(walker_report: tuple[Path, dict[str, Any]]) -> None:
+    out, summary = walker_report
+    md = (out / "report.md").read_text()
+    assert "# bfc comparison: Fake-v0, spec `fake.yaml`" in md
+    assert "bfc compare /specs/fake.yaml --seeds 0-2 --variants vanilla,quadratic,exponential" in md
+    assert f"--timesteps {BUDGET} --jobs 2 --out {out}" in md and f"bfc report {out}" in md
+    quad_row = next(line for line in md.splitlines() if line.startswith("| quadratic | finished"))
+    assert f"**running** {BUDGET // 2}/{BUDGET}" in quad_row and "| 2/3 |" in quad_row
+    assert "**missing**" in next(line for line in md.splitlines() if line.startswith("| exponential | finished"))
+    assert "`quadratic/seed_2`: running" in md
+    assert "`exponential`: seeds 2 missing" in md
+    assert "| numpy |" in md  # versions from run.json
+    assert summary["runs"]["quadratic"]["2"]["state"] == "running"
+    assert summary["runs"]["exponential"]["2"]["state"] == "missing"
+    assert summary["table"]["quadratic"]["seeds_evaluated"] == [0, 1]
+    assert summary["table"]["exponential"]["seeds_finished"] == [0, 1]
+
+
+def test_relative_actuation_coefficient_is_ratio_of_seed_means(walker_report: tuple[Path, dict[str, Any]]) -> None:
+    _, summary = walker_report
+    assert summary["energy_metric"] == "actuation_coefficient"
+    for variant, used in (("quadratic", [6.0, 9.0]), ("exponential", [8.0, 10.0])):
+        rel = summary["table"][variant]["relative_actuation_coefficient"]
+        assert rel["mean"] == pytest.approx(np.mean(used) / np.mean(EVAL_AC["vanilla"]))
+        assert rel["ci_low"] <= rel["mean"] <= rel["ci_high"]
+        assert rel["ci_low"] < rel["ci_high"]
+        assert (rel["n"], rel["reference_n"]) == (2, 3)
+    eval_ac = summary["table"]["vanilla"]["eval"]["actuation_coefficient"]
+    assert eval_ac["per_seed"] == {"0": 10.0, "1": 12.0, "2": 14.0}
+    assert eval_ac["mean"] == pytest.approx(12.0) and eval_ac["std"] == pytest.approx(2.0)
+
+
+def test_report_is_reproducible(walker_report: tuple[Path, dict[str, Any]]) -> None:
+    out, _ = walker_report
+    again = build_summary(out, evaluate=False)  # same bootstrap seeds -> the same numbers, byte for byte
+    assert summary_json(again) == (out / "summary.json").read_text()
+    assert render_report_markdown(again) == (out / "report.md").read_text()
+
+
+def test_relative_time_on_scripted_curves(walker_report: tuple[Path, dict[str, Any]]) -> None:
+    out, summary = walker_report
+    # Target: best bin of vanilla's mean curve = (1 + 2.5 + 3.5) / 3 = 7/3 in the last bin. Bin k ends at 50 (k + 1).
+    assert summary["target"] == pytest.approx(7 / 3) and summary["target_at"] == BUDGET
+    assert summary["curve_metric"] == "mean_velocity"
+    runs = summary["runs"]
+    # vanilla: c=1 never reaches 7/3; c=2.5 first at k+1=19 (2.375); c=3.5 at k+1=14 (2.45).
+    assert [runs["vanilla"][k]["time_to_target"] for k in "012"] == [None, 950.0, 700.0]
+    # quadratic: c=5 at k+1=10 (2.5), c=7 at k+1=7 (2.45); the running seed (c=100) does not count.
+    assert [runs["quadratic"][k]["time_to_target"] for k in "01"] == [500.0, 350.0]
+    rel = summary["table"]["quadratic"]["relative_time"]
+    assert rel["mean"] == pytest.approx((500 + 350) / 2 / ((950 + 700) / 2))
+    assert rel["ci_low"] <= rel["mean"] <= rel["ci_high"]
+    assert (rel["reached"], rel["n"], rel["reference_reached"], rel["reference_n"]) == (2, 2, 2, 3)
+    never = summary["table"]["exponential"]["relative_time"]
+    assert never["reached"] == 0 and never["mean"] is None
+    md = (out / "report.md").read_text()
+    exp_row = next(line for line in md.splitlines() if line.startswith("| exponential | 2/3"))
+    assert "not reached" in exp_row and "0/2 (2/3)" in exp_row
+
+
+def test_plots_exist(walker_report: tuple[Path, dict[str, Any]]) -> None:
+    out, _ = walker_report
+    md = (out / "report.md").read_text()
+    for name in (*PLOTS, "energy_vs_velocity.png"):
+        data = (out / name).read_bytes()
+        assert data.startswith(b"\x89PNG") and len(data) > 1000
+        assert f"]({name})" in md
+    assert not (out / "energy_to_stabilise.png").exists()
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_cartpole_uses_energy_to_stabilise(tmp_path: Path) -> None:
+    out = tmp_path / "cp"
+    write_compare(out, ["vanilla", "quadratic"], [0, 1])
+    angles = [-0.1, 0.0, 0.1]
+    stabilise = {
+        "vanilla": [([2.0, 4.0, 100.0], [True, True, False]), ([4.0, 6.0, 8.0], [True, True, True])],
+        "quadratic": [([1.0, 2.0, 3.0], [True, True, True]), ([1.0, 1.0, 50.0], [True, True, False])],
+    }
+    for variant, runs in stabilise.items():
+        for seed, (energy, ok) in enumerate(runs):
+            st = {"angles": angles, "energy": energy, "energy_abs": energy, "steps": [10] * 3, "stabilised": ok}
+            root = out / variant / f"seed_{seed}"
+            write_run(root, variant, seed, ramp(400.0 + seed), {}, stabilise=st, velocity=False)
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    assert not summary["has_velocity"] and summary["curve_metric"] == "return_vanilla"
+    assert summary["energy_metric"] == "energy_to_stabilise"
+    assert "relative_actuation_coefficient" not in summary["table"]["quadratic"]
+    rel = summary["table"]["quadratic"]["relative_energy_to_stabilise"]
+    assert rel["mean"] == pytest.approx(((2.0 + 1.0) / 2) / ((3.0 + 6.0) / 2))  # mean over stabilised angles
+    assert rel["ci_low"] <= rel["mean"] <= rel["ci_high"]
+    assert summary["table"]["vanilla"]["eval"]["energy_to_stabilise"]["per_seed"] == {"0": 3.0, "1": 6.0}
+    assert summary["stabilise"]["vanilla"]["stabilised"] == [2, 2, 1]
+    assert summary["stabilise"]["vanilla"]["mean"] == pytest.approx([3.0, 5.0, 8.0])
+    assert (out / "energy_to_stabilise.png").stat().st_size > 1000
+    assert not (out / "energy_vs_velocity.png").exists()
+    md = (out / "report.md").read_text()
+    assert "rel. energy to stabilise" in md and "no forward velocity" in md
+
+
+def test_failed_and_unevaluated_runs_are_marked(walker_dir: Path) -> None:
+    (walker_dir / "vanilla" / "seed_0" / "eval" / "summary.json").unlink()  # finished, no model: evaluation fails
+    failed = walker_dir / "exponential" / "seed_2"
+    failed.mkdir(parents=True)
+    (failed / "train.log").write_text("--- 2026 bfc train ...\nerror: spec.yaml: something broke. Fix: fix it\n")
+    write_report(walker_dir, evaluate=True)
+    summary = json.loads((walker_dir / "summary.json").read_text())
+    vanilla0 = summary["runs"]["vanilla"]["0"]
+    assert vanilla0["state"] == "finished" and not vanilla0["evaluated"]
+    assert vanilla0["eval_note"].startswith("evaluation failed")
+    assert summary["runs"]["exponential"]["2"]["state"] == "failed"
+    rel = summary["table"]["quadratic"]["relative_actuation_coefficient"]
+    assert rel["mean"] == pytest.approx(7.5 / 13.0) and rel["reference_n"] == 2  # vanilla seeds 1, 2 only
+    md = (walker_dir / "report.md").read_text()
+    assert "`vanilla/seed_0`: finished, evaluation failed" in md
+    assert "`exponential/seed_2`: failed: spec.yaml: something broke" in md
+    assert "finished, **not evaluated**" in md and "**failed**" in md
+
+
+def test_binned_curve_forward_fills_and_clips() -> None:
+    curve = binned_curve(np.array([5, 6, 95, 120]), np.array([1.0, 3.0, np.nan, 7.0]), budget=100, n_bins=4)
+    assert curve.tolist() == [2.0, 2.0, 2.0, 7.0]  # bin 1-3 empty/NaN -> filled; 120 > budget -> last bin
+    assert math.isnan(binned_curve(np.array([80]), np.array([1.0]), budget=100, n_bins=4)[0])
+
+
+def test_bootstrap_ratio_is_seeded() -> None:
+    a, b = np.array([1.0, 2.0, 3.0]), np.array([2.0, 4.0, np.nan])
+    first = bootstrap_ratio(a, b, np.random.default_rng(0))
+    assert first == bootstrap_ratio(a, b, np.random.default_rng(0))
+    assert first[0] == pytest.approx(2.0 / 3.0) and first[1] <= first[0] <= first[2]
+    assert all(math.isnan(x) for x in bootstrap_ratio(a, np.array([]), np.random.default_rng(0)))
+
+
+def test_command_reconstruction() -> None:
+    assert format_seeds([0, 1, 2, 9]) == "0-2,9" and format_seeds([4]) == "4"
+    cmd = compare_command({"spec": "/a b/s.yaml", "variants": ["vanilla", "exponential"], "seeds": [0, 1],
+                           "timesteps": None, "jobs": 1}, Path("out"))  # fmt: skip
+    assert cmd == "bfc compare '/a b/s.yaml' --seeds 0,1 --variants vanilla,exponential --jobs 1 --out out"
+
+
+def _finished_per_variant(root: Path) -> bool:
+    try:
+        variants = json.loads((root / "compare.json").read_text())["variants"]
+    except (OSError, ValueError, KeyError):
+        return False
+    for variant in variants:
+        infos = [json.loads(p.read_text()) for p in (root / variant).glob("seed_*/run.json")]
+        if not any(info.get("status") == "finished" for info in infos):
+            return False
+    return True
+
+
+def test_report_on_copy_of_real_cartpole_results(tmp_path: Path) -> None:
+    source = REPO / "results" / "cartpole"
+    if not source.is_dir() or not _finished_per_variant(source):
+        pytest.skip("results/cartpole has no finished run for every variant")
+    out = tmp_path / "cartpole"
+    shutil.copytree(source, out, ignore=shutil.ignore_patterns("checkpoints", "tb", "final", "*.tmp"))
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["env_id"] == "CartPole-v1" and not summary["has_velocity"]
+    for variant in summary["variants"]:
+        assert summary["table"][variant]["seeds_finished"], variant
+        assert any(s is not None for s in summary["curves"]["return_vanilla"][variant]["mean"])
+    md = (out / "report.md").read_text()
+    assert "energy_to_stabilise.png" in md
+    for name in (*PLOTS, "energy_to_stabilise.png"):
+        assert (out / name).stat().st_size > 1000
