@@ -82,7 +82,9 @@ def rollout_command(
     spec: Annotated[Path, typer.Argument(help="Spec YAML file.")],
     steps: Annotated[int, typer.Option("--steps", min=1, help="Env steps to run.")] = 200,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the env and the random actions.")] = 0,
-    shaping: Annotated[bool, typer.Option("--shaping/--no-shaping", help="Add the barrier or only log it.")] = True,
+    shaping: Annotated[
+        bool | None, typer.Option("--shaping/--no-shaping", help="Add the barrier or only log it (default: spec's).")
+    ] = None,
 ) -> None:
     """Run SPEC's shaped env with random actions and print the sum of every reward term."""
     from rich.table import Table
@@ -90,7 +92,7 @@ def rollout_command(
     from bfc.inject.rollout import random_rollout
 
     summary = random_rollout(spec, steps=steps, seed=seed, shaping=shaping)
-    mode = "on" if shaping else "off"
+    mode = {True: "on", False: "off", None: "as the spec says"}[shaping]
     title = f"{spec}: {summary.steps} random steps, {summary.episodes} episode(s), shaping={mode}"
     table = Table(title=title, title_justify="left")
     table.add_column("term")
@@ -110,7 +112,9 @@ def rollout_command(
 @_user_errors
 def train_command(
     spec: Annotated[Path, typer.Argument(help="Spec YAML file with a trainer: section.")],
-    shaping: Annotated[bool, typer.Option("--shaping/--no-shaping", help="Add the barrier or train vanilla.")] = True,
+    shaping: Annotated[
+        bool | None, typer.Option("--shaping/--no-shaping", help="Add the barrier or train vanilla (default: spec's).")
+    ] = None,
     variant: Annotated[
         str | None, typer.Option("--variant", help="vanilla | quadratic | exponential | spec (overrides --shaping).")
     ] = None,
@@ -145,7 +149,7 @@ def evaluate_command(
     table.add_column("mean", justify="right")
     table.add_column("std", justify="right")
     for key, value in summary["mean"].items():
-        if key in {"episode", "seed"}:
+        if key in {"episode", "seed", "timesteps", "env", "wall_time"}:
             continue
         std = summary["std"][key]
         table.add_row(key, "-" if value is None else f"{value:.4g}", "-" if std is None else f"{std:.3g}")

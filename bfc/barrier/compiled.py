@@ -262,6 +262,25 @@ class Barrier:
             self._raise_nan(obs, prev_obs)
         return BarrierOutput(reward=total, terms=terms, h=hs)
 
+    def excess(self, obs: Array) -> Array:
+        """How far the constrained entries are outside their bounds, the largest over entries and terms.
+
+        Args:
+            obs: Observations. Shape: ``[N, obs_dim]``.
+
+        Returns:
+            ``max(0, s - upper, lower - s)`` over all entries (physical units). Shape: ``[N]``; 0 inside.
+        """
+        xp = array_namespace(obs)
+        if not xp.isdtype(obs.dtype, "real floating"):
+            obs = xp.astype(obs, xp.float64)
+        worst = None
+        for c in self._constants(obs):
+            s = self._physical(obs, c)
+            e = xp.max(xp.maximum(s - c.upper, c.lower - s), axis=-1)
+            worst = e if worst is None else xp.maximum(worst, e)
+        return xp.clip(worst, min=0.0)
+
     def _rate(self, term: BarrierTerm, c: _TermConstants, obs: Array, prev_obs: Array | None, s: Array) -> Array | None:
         if term.hdot == "analytic":
             rate = obs[:, c.vel]

@@ -7,7 +7,6 @@ path and fix), Isaac Lab ``_validate_cfg`` style, instead of failing on the firs
 from __future__ import annotations
 
 import hashlib
-import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -48,10 +47,7 @@ class _Problems:
         raise BfcSpecError(f"{len(self.items)} problems: {listing}", file=file)
 
 
-def _load_robot_description(loaded: LoadedSpec, info: EnvInfo) -> tuple[RobotDescription | None, str | None]:
-    robot = loaded.spec.robot
-    if robot is None:
-        return None, None
+def _load_one_source(loaded: LoadedSpec, info: EnvInfo, robot: str) -> tuple[RobotDescription, str]:
     if robot == "env":
         if info.description is None:
             raise BfcSpecError(
@@ -64,8 +60,55 @@ def _load_robot_description(loaded: LoadedSpec, info: EnvInfo) -> tuple[RobotDes
     try:
         description = load_robot(robot, base_dir=loaded.base_dir, keyframe=loaded.spec.keyframe)
     except BfcError as e:
-        raise BfcSpecError(e.message, file=e.file or loaded.path, field=e.field or "robot", fix=e.fix) from e
+        where = f"robot {e.file}: " if e.file and e.file != str(loaded.path) else ""
+        raise BfcSpecError(f"{where}{e.message}", file=loaded.path, field="robot", fix=e.fix) from e
     return description, robot
+
+
+def _load_robot_descriptions(loaded: LoadedSpec, info: EnvInfo) -> list[tuple[RobotDescription, str]]:
+    """Every robot source of the spec, primary first (empty when the spec names none)."""
+    robot = loaded.spec.robot
+    sources = [] if robot is None else [robot] if isinstance(robot, str) else list(robot)
+    return [_load_one_source(loaded, info, source) for source in sources]
+
+
+def _intersect(
+    joints: list[JointLimits],
+    primary_label: str,
+    extras: list[tuple[RobotDescription, str]],
+    where: str,
+    problems: _Problems,
+) -> tuple[list[JointLimits], list[tuple[str, str]]] | None:
+    """Per joint, the largest lower and the smallest upper limit over all sources, and which source gave each."""
+    out, origins = [], []
+    for joint in joints:
+        lower, upper = joint.lower, joint.upper
+        lower_from = upper_from = primary_label
+        for description, label in extras:
+            other = next((j for j in description.joints if j.name == joint.name), None)
+            if other is None:
+                problems.add(
+                    f"{where}.joints",
+                    f"joint '{joint.name}' of {primary_label} is not in robot source {label}",
+                    "name the joint the same in every source, or drop that source",
+                )
+                return None
+            if other.limited and other.lower is not None and (lower is None or other.lower > lower):
+                lower, lower_from = other.lower, label
+            if other.limited and other.upper is not None and (upper is None or other.upper < upper):
+                upper, upper_from = other.upper, label
+        if lower is not None and upper is not None and not lower < upper:
+            problems.add(
+                f"{where}.bounds",
+                f"the sources' limits of joint '{joint.name}' do not overlap ({lower_from}: lower {lower:.4g}, "
+                f"{upper_from}: upper {upper:.4g})",
+                "check the sources describe the same robot and joint conventions",
+            )
+            return None
+        limited = lower is not None and upper is not None
+        out.append(replace(joint, lower=lower, upper=upper, limited=limited))
+        origins.append((lower_from, upper_from))
+    return out, origins
 
 
 def _kernel_and_params(barrier: BarrierSpec, where: str, problems: _Problems) -> tuple[str, dict[str, float]]:
@@ -164,12 +207,13 @@ def _with_bounds(
     robot_label: str | None,
     robot_kind_nominal: str | None,
     problems: _Problems,
+    origins: list[tuple[str, str]] | None = None,
 ) -> list[ResolvedEntry] | None:
     bounds = barrier.bounds
     out = []
     if isinstance(bounds, BoundsFromRobot):
         assert joints is not None
-        for entry, joint in zip(entries, joints, strict=True):
+        for k, (entry, joint) in enumerate(zip(entries, joints, strict=True)):
             if not joint.limited or joint.lower is None or joint.upper is None:
                 problems.add(
                     f"{where}.bounds",
@@ -191,6 +235,8 @@ def _with_bounds(
                 raw_unit=joint.raw_unit,
                 hard_lower=joint.lower,
                 hard_upper=joint.upper,
+                lower_from=origins[k][0] if origins else None,
+                upper_from=origins[k][1] if origins else None,
                 soft_factor=bounds.soft_factor,
                 margin=bounds.margin,
             )
@@ -255,11 +301,11 @@ def _resolve_barrier(
     barrier: BarrierSpec,
     index: int,
     info: EnvInfo,
-    description: RobotDescription | None,
-    robot_label: str | None,
+    sources: list[tuple[RobotDescription, str]],
     problems: _Problems,
 ) -> ResolvedBarrier | None:
     where = f"barriers.{index}"
+    description, robot_label = sources[0] if sources else (None, None)
     kernel, params = _kernel_and_params(barrier, where, problems)
     joints: list[JointLimits] | None = None
     if barrier.joints is not None:
@@ -290,7 +336,13 @@ def _resolve_barrier(
         env_nominal = {j.name: j for j in info.description.joints}
         joints = [replace(j, nominal=env_nominal[j.name].nominal) if j.name in env_nominal else j for j in joints]
         nominal_label = f"env {info.env_id}: {info.description.nominal_source}"
-    bounded = _with_bounds(barrier, where, entries, joints, robot_label, nominal_label, problems)
+    origins = None
+    if joints is not None and len(sources) > 1 and isinstance(barrier.bounds, BoundsFromRobot):
+        intersected = _intersect(joints, robot_label, sources[1:], where, problems)
+        if intersected is None:
+            return None
+        joints, origins = intersected
+    bounded = _with_bounds(barrier, where, entries, joints, robot_label, nominal_label, problems, origins)
     if bounded is None:
         return None
     checked, warnings = _check_nominal(barrier, where, bounded, problems)
@@ -305,12 +357,6 @@ def _resolve_barrier(
         entries=checked,
         warnings=warnings,
     )
-
-
-def _relative_label(robot: str | None, base_dir: Path) -> str | None:
-    if robot is None or robot == "env":
-        return robot
-    return os.path.normpath(robot) if not Path(robot).is_absolute() else str(Path(robot))
 
 
 def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
@@ -330,14 +376,14 @@ def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
         info = probe_env(spec.env)
     except BfcError as e:
         raise BfcSpecError(e.message, file=loaded.path, field=e.field or "env", fix=e.fix) from e
-    description, robot_label = _load_robot_description(loaded, info)
+    sources = _load_robot_descriptions(loaded, info)
     problems = _Problems()
     dt = spec.env.dt or info.dt
     if dt is None:
         problems.add("env.dt", f"env {info.env_id!r} does not say its control period", "set env.dt in seconds")
     barriers = []
     for i, barrier in enumerate(spec.barriers):
-        resolved = _resolve_barrier(barrier, i, info, description, robot_label, problems)
+        resolved = _resolve_barrier(barrier, i, info, sources, problems)
         if resolved is not None:
             barriers.append(resolved)
     problems.raise_if_any(loaded.path)
@@ -349,8 +395,8 @@ def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
         obs_dim=info.obs_dim,
         dt=float(dt),
         dt_source="spec env.dt" if spec.env.dt else info.dt_source,
-        robot=_relative_label(robot_label, loaded.base_dir),
-        robot_kind=description.kind if description is not None else None,
+        robot=spec.robot,
+        robot_kind=sources[0][0].kind if sources else None,
         scale_by_dt=spec.scale_by_dt,
         barriers=barriers,
         trainer=spec.trainer,

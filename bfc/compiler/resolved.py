@@ -32,6 +32,8 @@ class BoundProvenance(_Model):
     raw_unit: str | None = Field(default=None, description="Unit of the raw values (rad, deg, m).")
     hard_lower: float | None = Field(default=None, description="Hard lower limit in rad or m.")
     hard_upper: float | None = Field(default=None, description="Hard upper limit in rad or m.")
+    lower_from: str | None = Field(default=None, description="Source of the hard lower limit (several sources).")
+    upper_from: str | None = Field(default=None, description="Source of the hard upper limit (several sources).")
     soft_factor: float = Field(default=1.0, description="Soft factor applied around the midpoint.")
     margin: float = Field(default=0.0, description="Margin subtracted from each side after the soft factor.")
 
@@ -77,7 +79,7 @@ class ResolvedSpec(_Model):
     obs_dim: int
     dt: float
     dt_source: str
-    robot: str | None
+    robot: str | list[str] | None
     robot_kind: str | None
     scale_by_dt: bool
     barriers: list[ResolvedBarrier]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from rich.console import Group
 from rich.table import Table
 from rich.text import Text
@@ -41,6 +43,11 @@ def _barrier_table(barrier: ResolvedBarrier) -> Table:
         p = e.provenance
         if p.source == "robot":
             origin = f"{p.file}: {p.joint} [{p.hard_lower:.4g}, {p.hard_upper:.4g}]"
+            if p.lower_from and (p.lower_from, p.upper_from) != (p.file, p.file):
+                origin = (
+                    f"{p.joint} [{p.hard_lower:.4g} ({Path(p.lower_from).name}), "
+                    f"{p.hard_upper:.4g} ({Path(p.upper_from).name})]"
+                )
             if p.raw_unit == "deg":
                 origin += f" (raw {p.raw_lower:g}..{p.raw_upper:g} deg)"
             if p.soft_factor != 1.0 or p.margin != 0.0:
@@ -63,13 +70,19 @@ def _barrier_table(barrier: ResolvedBarrier) -> Table:
     return table
 
 
+def _robot_text(robot: str | list[str] | None) -> str:
+    if robot is None:
+        return "-"
+    return robot if isinstance(robot, str) else " ∩ ".join(robot)
+
+
 def render_summary(resolved: ResolvedSpec, lock_path: str | None = None) -> Group:
     """Render the resolved spec: env, dt, and per barrier its entries, bounds, parameters and checks."""
     head = Text.assemble(
         ("env ", "bold"),
         f"{resolved.env.id}  obs_dim={resolved.obs_dim}  dt={resolved.dt:g}s ({resolved.dt_source})  ",
         ("robot ", "bold"),
-        f"{resolved.robot or '-'}  scale_by_dt={resolved.scale_by_dt}",
+        f"{_robot_text(resolved.robot)}  scale_by_dt={resolved.scale_by_dt}",
     )
     parts: list = [head]
     for barrier in resolved.barriers:

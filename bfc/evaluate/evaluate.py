@@ -62,7 +62,7 @@ def _env(run: RunDir) -> tuple[Any, Any]:  # noqa: ANN401
 def _summarise(rows: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, float]]:
     mean, std = {}, {}
     for key in rows[0]:
-        values = np.asarray([r[key] for r in rows if r[key] is not None], dtype=np.float64)
+        values = np.asarray([r.get(key) for r in rows if r.get(key) is not None], dtype=np.float64)
         values = values[np.isfinite(values)]
         mean[key] = float(values.mean()) if values.size else None
         std[key] = float(values.std()) if values.size else None
@@ -133,9 +133,15 @@ def evaluate_run(run_dir: str | Path, episodes: int | None = None, seed: int = 1
     run = RunDir(Path(run_dir))
     info = run.read_info()
     episodes = episodes or int(info["trainer"].get("eval_episodes", 5))
+    if info["trainer"]["algo"].startswith("rsl_rl."):
+        from bfc.evaluate.batched import evaluate_batched
+
+        rows, model_name = evaluate_batched(run, episodes, seed)
+        return _write_summary(run, rows, episodes, seed, model_name, extra={})
     model, model_path = load_policy(run)
     env, _ = _env(run)
     rows = []
+    extra: dict[str, Any] = {}
     try:
         for k in range(episodes):
             obs, _ = env.reset(seed=seed + k)
@@ -145,20 +151,29 @@ def evaluate_run(run_dir: str | Path, episodes: int | None = None, seed: int = 1
                 if terminated or truncated:
                     rows.append({"episode": k, "seed": seed + k} | step_info["bfc_episode"])
                     break
-        mean, std = _summarise(rows)
-        summary: dict[str, Any] = {
-            "episodes": episodes,
-            "seed": seed,
-            "model": str(model_path.relative_to(run.root)),
-            "mean": mean,
-            "std": std,
-            "per_episode": [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
-                            for r in rows],
-        }  # fmt: skip
         if type(env.unwrapped).__name__ == "CartPoleEnv":
-            summary["stabilise"] = energy_to_stabilise(model, env)
+            extra["stabilise"] = energy_to_stabilise(model, env)
     finally:
         env.close()
+    return _write_summary(run, rows, episodes, seed, str(model_path.relative_to(run.root)), extra)
+
+
+def _write_summary(
+    run: RunDir, rows: list[dict[str, Any]], episodes: int, seed: int, model: str, extra: dict[str, Any]
+) -> dict[str, Any]:
+    """Write ``eval/summary.json`` and ``eval/episodes.csv``; return the summary."""
+    if not rows:
+        raise BfcError("no evaluation episode finished", file=run.root, fix="check the env's episode length")
+    mean, std = _summarise(rows)
+    summary: dict[str, Any] = {
+        "episodes": episodes,
+        "seed": seed,
+        "model": model,
+        "mean": mean,
+        "std": std,
+        "per_episode": [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
+                        for r in rows],
+    } | extra  # fmt: skip
     eval_dir = run.root / "eval"
     eval_dir.mkdir(exist_ok=True)
     write_json_atomic(eval_dir / "summary.json", summary)

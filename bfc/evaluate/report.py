@@ -486,9 +486,19 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
         for v, rs in finished.items()
     }
 
-    energy_name = "actuation_coefficient" if velocity else "energy_to_stabilise"
-    relative_key = "relative_actuation_coefficient" if velocity else "relative_energy_to_stabilise"
-    eval_names = (*EVAL_FIELDS, *(() if velocity else ("energy_to_stabilise",)))
+    # What the relative energy column compares: the actuation coefficient E / v^2 (walkers), the energy to
+    # stabilise (CartPole), or, for envs with neither (Go1 tracking tasks), the eval energy sum |dq * tau|.
+    has_stabilise = any(r.evaluated and r.eval_summary.get("stabilise") for r in records)
+    mode = "velocity" if velocity else "stabilise" if has_stabilise else "energy"
+    energy_name = {"velocity": "actuation_coefficient", "stabilise": "energy_to_stabilise", "energy": "energy_abs"}[
+        mode
+    ]
+    relative_key = {
+        "velocity": "relative_actuation_coefficient",
+        "stabilise": "relative_energy_to_stabilise",
+        "energy": "relative_energy",
+    }[mode]
+    eval_names = (*EVAL_FIELDS, *(("energy_to_stabilise",) if mode == "stabilise" else ()))
     n_finished = {v: len(rs) for v, rs in finished.items()}
     stats = {v: {name: _eval_stats(by_variant[v], name, f"eval/{name}/{v}") for name in eval_names} for v in variants}
     ref = list(stats[reference][energy_name]["per_seed"].values())
@@ -516,6 +526,7 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
         "variants": variants,
         "reference": reference,
         "has_velocity": velocity,
+        "mode": mode,
         "curve_metric": metric,
         "energy_metric": energy_name,
         "relative_key": relative_key,
@@ -529,7 +540,9 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
         },  # fmt: skip
         "table": table,
         "curves": curves,
-        "stabilise": {v: _stabilise_curves(by_variant[v], f"stabilise/{v}") for v in variants} if not velocity else {},
+        "stabilise": {v: _stabilise_curves(by_variant[v], f"stabilise/{v}") for v in variants}
+        if mode == "stabilise"
+        else {},
     }
 
 
@@ -638,12 +651,13 @@ def _status_section(s: dict[str, Any]) -> list[str]:
 
 def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
     ref = s["reference"]
+    mode = s.get("mode", "velocity" if s["has_velocity"] else "stabilise")
     goal = "best velocity" if s["has_velocity"] else "best return"
-    first = "rel. actuation coef." if s["has_velocity"] else "rel. energy to stabilise"
-    heads = ["variant", "seeds (eval)", f"{first} [95% CI]", f"rel. time to {ref}'s {goal} [95% CI]",
+    first = {"velocity": "rel. actuation coef.", "stabilise": "rel. energy to stabilise", "energy": "rel. energy (abs)"}
+    heads = ["variant", "seeds (eval)", f"{first[mode]} [95% CI]", f"rel. time to {ref}'s {goal} [95% CI]",
              f"reached target ({ref})"]  # fmt: skip
-    fields = ["mean_velocity"] if s["has_velocity"] else ["energy_to_stabilise"]
-    heads += ["velocity (m/s)"] if s["has_velocity"] else ["energy to stabilise (J)"]
+    fields = {"velocity": ["mean_velocity"], "stabilise": ["energy_to_stabilise"], "energy": []}[mode]
+    heads += {"velocity": ["velocity (m/s)"], "stabilise": ["energy to stabilise (J)"], "energy": []}[mode]
     heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "action change", "violation fraction"]
     return heads, [*fields, "energy", "energy_abs", "return_vanilla", "action_change", "violation_fraction"]
 
@@ -676,6 +690,10 @@ def _table_section(s: dict[str, Any]) -> list[str]:
     if s["has_velocity"]:
         lines.append("- Actuation coefficient: E / v² per eval episode (v its mean forward velocity), mean over "
                      f"episodes, then over seeds; relative = variant mean / {ref} mean.")  # fmt: skip
+    elif s.get("mode") == "energy":
+        lines.append("- The env has no forward velocity to normalise by, so the relative column compares the eval "
+                     f"energy |E| = Σ |dθ·τ| per episode: variant mean / {ref} mean over seeds (the paper's Go1 "
+                     "figure: 78% of vanilla's energy).")  # fmt: skip
     else:
         lines.append("- The env has no forward velocity, so the energy column is the energy to stabilise: Σ |F·dx| "
                      "(J) from each initial pole angle until stabilised, mean over the angles the run stabilised; "
@@ -692,8 +710,14 @@ def _table_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _second_plot_name(s: dict[str, Any]) -> str:
+    mode = s.get("mode", "velocity" if s["has_velocity"] else "stabilise")
+    return {"velocity": "energy_vs_velocity.png", "stabilise": "energy_to_stabilise.png",
+            "energy": "energy_vs_return.png"}[mode]  # fmt: skip
+
+
 def _plots_section(s: dict[str, Any]) -> list[str]:
-    second = "energy_vs_velocity.png" if s["has_velocity"] else "energy_to_stabilise.png"
+    second = _second_plot_name(s)
     titles = {"curve_velocity.png": f"Learning curve ({s['curve_metric']})", second: second[:-4].replace("_", " "),
               "terms.png": "Reward terms", "violations.png": "Bound violations"}  # fmt: skip
     lines = ["## Plots", ""]
@@ -795,20 +819,29 @@ def plot_violations(s: dict[str, Any], path: Path) -> None:
     _save(fig, path)
 
 
-def plot_energy_velocity(s: dict[str, Any], path: Path) -> None:
-    """``energy_vs_velocity.png``: one point per evaluated run, eval mean velocity vs eval energy."""
+def plot_energy_velocity(
+    s: dict[str, Any], path: Path, x_field: str = "mean_velocity", y_field: str = "energy"
+) -> None:
+    """``energy_vs_velocity.png``: one point per evaluated run, eval mean velocity (or ``x_field``) vs eval energy."""
+    labels = {
+        "mean_velocity": "eval mean forward velocity (m/s)",
+        "return_vanilla": "eval episode return (task reward)",
+        "energy": "eval episode energy E = Σ dθ·τ (J)",
+        "energy_abs": "eval episode energy |E| = Σ |dθ·τ| (J)",
+    }
     fig, (ax,) = _figure()
     drawn = False
     for i, v in enumerate(s["variants"]):
         stats = s["table"][v]["eval"]
-        seeds = list(stats["energy"]["per_seed"])
-        x = [_num(stats["mean_velocity"]["per_seed"][k]) for k in seeds]
-        y = [_num(stats["energy"]["per_seed"][k]) for k in seeds]
+        seeds = list(stats[y_field]["per_seed"])
+        x = [_num(stats[x_field]["per_seed"][k]) for k in seeds]
+        y = [_num(stats[y_field]["per_seed"][k]) for k in seeds]
         if seeds:
             ax.scatter(x, y, color=f"C{i}", label=f"{v} (n={len(seeds)})", s=36)
             drawn = True
-    ax.set(xlabel="eval mean forward velocity (m/s)", ylabel="eval episode energy E = Σ dθ·τ (J)",
-           title=f"{s['env_id']}: energy vs velocity, one point per run")  # fmt: skip
+    what = "velocity" if x_field == "mean_velocity" else "return"
+    ax.set(xlabel=labels[x_field], ylabel=labels[y_field],
+           title=f"{s['env_id']}: energy vs {what}, one point per run")  # fmt: skip
     if drawn:
         ax.legend(loc="best", fontsize="small")
     else:
@@ -840,8 +873,13 @@ def plot_stabilise(s: dict[str, Any], path: Path) -> None:
 
 def write_plots(s: dict[str, Any], out_dir: Path) -> list[Path]:
     """Write every plot of the report into ``out_dir``; return their paths."""
-    second = ("energy_vs_velocity.png", plot_energy_velocity) if s["has_velocity"] else None
-    second = second or ("energy_to_stabilise.png", plot_stabilise)
+
+    def energy_vs_return(s: dict[str, Any], path: Path) -> None:
+        plot_energy_velocity(s, path, x_field="return_vanilla", y_field="energy_abs")
+
+    plots = {"energy_vs_velocity.png": plot_energy_velocity, "energy_to_stabilise.png": plot_stabilise,
+             "energy_vs_return.png": energy_vs_return}  # fmt: skip
+    second = (_second_plot_name(s), plots[_second_plot_name(s)])
     jobs = [("curve_velocity.png", plot_curve), second, ("terms.png", plot_terms), ("violations.png", plot_violations)]
     for name, plot in jobs:
         plot(s, out_dir / name)

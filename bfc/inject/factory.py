@@ -18,12 +18,16 @@ def _compiled(spec: SpecLike) -> CompiledSpec:
     return spec if isinstance(spec, CompiledSpec) else compile_spec(spec)
 
 
-def make_env(spec: SpecLike, shaping: bool = True, **kwargs: Any) -> Any:  # noqa: ANN401 - gymnasium.Env
+def _shaping(compiled: CompiledSpec, shaping: bool | None) -> bool:
+    return compiled.loaded.spec.shaping if shaping is None else shaping
+
+
+def make_env(spec: SpecLike, shaping: bool | None = None, **kwargs: Any) -> Any:  # noqa: ANN401 - gymnasium.Env
     """Build the spec's Gymnasium env with the barrier reward injected.
 
     Args:
         spec: A spec path, a loaded spec, or an already compiled one.
-        shaping: Add the barrier reward (True) or compute and log it only (False, vanilla).
+        shaping: Add the barrier reward (True) or compute and log it only (False, vanilla); None: the spec's.
         **kwargs: Extra env constructor kwargs (override the spec's ``env.kwargs``).
 
     Returns:
@@ -34,13 +38,13 @@ def make_env(spec: SpecLike, shaping: bool = True, **kwargs: Any) -> Any:  # noq
 
     compiled = _compiled(spec)
     env = make_gym_env(compiled.resolved.env, **kwargs)
-    return BarrierReward(env, compiled.barrier, shaping=shaping)
+    return BarrierReward(env, compiled.barrier, shaping=_shaping(compiled, shaping))
 
 
 def make_vector_env(
     spec: SpecLike,
     num_envs: int | None = None,
-    shaping: bool = True,
+    shaping: bool | None = None,
     vectorization_mode: str = "sync",
     vector_kwargs: dict[str, Any] | None = None,
     **kwargs: Any,
@@ -50,7 +54,7 @@ def make_vector_env(
     Args:
         spec: A spec path, a loaded spec, or an already compiled one.
         num_envs: Number of sub-envs (default: the spec's ``env.num_envs``).
-        shaping: Add the barrier reward (True) or compute and log it only (False).
+        shaping: Add the barrier reward (True) or compute and log it only (False); None: the spec's.
         vectorization_mode: ``sync`` or ``async`` (Gymnasium's).
         vector_kwargs: Passed to the vector env (e.g. ``{"autoreset_mode": AutoresetMode.SAME_STEP}``).
         **kwargs: Extra env constructor kwargs.
@@ -69,11 +73,11 @@ def make_vector_env(
         vector_kwargs=vector_kwargs,
         **{**env_spec.kwargs, **kwargs},
     )
-    return BarrierReward(envs, compiled.barrier, shaping=shaping)
+    return BarrierReward(envs, compiled.barrier, shaping=_shaping(compiled, shaping))
 
 
 def make_rsl_rl_env(
-    spec: SpecLike, shaping: bool = True, num_envs: int | None = None, device: str = "cpu", **kwargs: Any
+    spec: SpecLike, shaping: bool | None = None, num_envs: int | None = None, device: str = "cpu", **kwargs: Any
 ) -> Any:  # noqa: ANN401 - RslRlVecEnv
     """Build the spec's batched bfc env as an rsl-rl ``VecEnv`` with the barrier added on ``device``.
 
@@ -93,4 +97,6 @@ def make_rsl_rl_env(
             fix="use an SB3 trainer for Gymnasium envs, or a bfc/ batched env",
         )
     env = make_batched_env(env_spec, num_envs=num_envs, device=device, **kwargs)
-    return RslRlVecEnv(env, compiled.barrier, shaping=shaping, cfg={"spec_hash": compiled.resolved.content_hash()})
+    return RslRlVecEnv(
+        env, compiled.barrier, shaping=_shaping(compiled, shaping), cfg={"spec_hash": compiled.resolved.content_hash()}
+    )

@@ -28,14 +28,14 @@ class RolloutSummary:
     """Steps with ``h < 0`` in any term (a bound violated, for the quadratic kernel exactly)."""
 
 
-def random_rollout(spec: str | Path, steps: int = 200, seed: int = 0, shaping: bool = True) -> RolloutSummary:
+def random_rollout(spec: str | Path, steps: int = 200, seed: int = 0, shaping: bool | None = None) -> RolloutSummary:
     """Run ``steps`` random actions in the spec's shaped env, resetting at episode ends.
 
     Args:
         spec: Spec path.
         steps: Number of env steps.
         seed: Seeds the env and the action space.
-        shaping: Add the barrier (True) or only log it.
+        shaping: Add the barrier (True) or only log it (False); None: as the spec says.
 
     Returns:
         The sums of every reward term over the rollout.

@@ -4,10 +4,12 @@ rsl-rl-lib 5.x conventions: ``get_observations()`` and ``step()`` return a ``Ten
 groups (here one group, ``"policy"``); ``extras["time_outs"]`` flags time-outs for bootstrapping;
 ``extras["log"]`` holds values to log, under keys containing ``"/"`` (logged as they are).
 
-Logged per step (means over envs): ``reward/vanilla``, ``reward/barrier``, ``reward/barrier/<name>``,
-``barrier/h/<name>``; per finished episode (bfc sums episodes itself, Isaac Lab style):
-``episode/reward_vanilla``, ``episode/reward_barrier``, ``episode/reward_barrier/<name>``,
-``episode/length``.
+Logged per step (means over envs): ``step/reward_vanilla``, ``step/reward_barrier``,
+``step/reward_barrier/<name>``, ``step/h/<name>``, ``step/action_change`` (mean ``|a_t - a_{t-1}|``),
+``step/violation`` (fraction of envs with a constrained entry outside its bounds), and the env's own log
+(reward terms, ``energy``); per finished episode (bfc sums episodes itself, Isaac Lab style):
+``episode/reward_vanilla``, ``episode/reward_barrier``, ``episode/reward_barrier/<name>`` and, where the env
+logs them, ``episode/energy`` and ``episode/energy_abs``.
 """
 
 from __future__ import annotations
@@ -62,19 +64,27 @@ class RslRlVecEnv(VecEnv):
         self._obs = env.reset()
         n = self.num_envs
         self._lengths = torch.zeros(n, dtype=torch.long, device=self.device)
-        self._episode_sums = {
-            key: torch.zeros(n, device=self.device)
-            for key in ["reward_vanilla", "reward_barrier", *[f"reward_barrier/{t}" for t in barrier.names]]
-        }
+        self._prev_actions = torch.zeros(n, env.num_actions, device=self.device)
+        self._logs_energy = False
+        keys = ["reward_vanilla", "reward_barrier", *[f"reward_barrier/{t}" for t in barrier.names]]
+        keys += ["energy", "energy_abs", "violating_steps", "action_change", "max_excess"]
+        self._episode_sums = {key: torch.zeros(n, device=self.device) for key in keys}
 
-    def _episode_rows(self, finished: torch.Tensor, final_obs: torch.Tensor) -> list[dict[str, Any]]:
+    def _episode_rows(self, finished: torch.Tensor) -> list[dict[str, Any]]:
+        """One row per finished env, in the same fields as :class:`bfc.evaluate.episode.EpisodeMetrics`."""
         columns = {key: value[finished].tolist() for key, value in self._episode_sums.items()}
         lengths = (self._lengths[finished] + 1).tolist()
         rows = []
         for k, env_index in enumerate(finished.tolist()):
-            row = {"timesteps": self.total_steps, "env": env_index, "length": lengths[k]}
-            row |= {key.replace("reward_", "return_"): columns[key][k] for key in columns}
+            n = lengths[k]
+            row: dict[str, Any] = {"timesteps": self.total_steps, "env": env_index, "length": n}
+            row |= {key.replace("reward_", "return_"): columns[key][k] for key in columns if key.startswith("reward")}
             row["return_shaped"] = row["return_vanilla"] + (row["return_barrier"] if self.shaping else 0.0)
+            row["energy"] = columns["energy"][k] if self._logs_energy else None
+            row["energy_abs"] = columns["energy_abs"][k] if self._logs_energy else None
+            row["action_change"] = columns["action_change"][k] / max(n - 1, 1)
+            row["violation_fraction"] = columns["violating_steps"][k] / n
+            row["max_excess"] = columns["max_excess"][k]
             rows.append(row)
         return rows
 
@@ -113,18 +123,34 @@ class RslRlVecEnv(VecEnv):
 
         step_values = {"reward_vanilla": vanilla, "reward_barrier": barrier.reward}
         step_values |= {f"reward_barrier/{k}": v for k, v in barrier.terms.items()}
+        sums = self._episode_sums
         for key, value in step_values.items():
-            self._episode_sums[key] += value
+            sums[key] += value
+        excess = self.barrier.excess(out.final_obs)
+        actions = actions.to(self.device)
+        change = torch.mean(torch.abs(actions - self._prev_actions), dim=-1)
+        change = torch.where(self._lengths > 0, change, torch.zeros_like(change))  # no change on an episode's 1st step
+        self._prev_actions = actions.clone()
+        sums["violating_steps"] += (excess > 0).float()
+        sums["max_excess"] = torch.maximum(sums["max_excess"], excess)
+        sums["action_change"] += change
+        self._logs_energy = "energy" in out.log
+        for key in ("energy", "energy_abs"):
+            if key in out.log:
+                sums[key] += out.log[key]
         log: dict[str, Any] = {f"step/{k}": v.mean() for k, v in step_values.items()}
         log |= {f"step/h/{k}": v.mean() for k, v in barrier.h.items()}
+        log["step/violation"] = (excess > 0).float().mean()
+        log["step/action_change"] = change.mean()
         log |= {k if "/" in k else f"env/{k}": v.mean() if v.ndim else v for k, v in out.log.items()}
         self.total_steps += self.num_envs
         finished = torch.nonzero(dones).flatten()
         if finished.numel():
             if self.episode_sink is not None:
-                self.episode_sink(self._episode_rows(finished, out.final_obs))
+                self.episode_sink(self._episode_rows(finished))
             for key, value in self._episode_sums.items():
-                log[f"episode/{key}"] = value[finished].clone()
+                if key.startswith("reward") or (key.startswith("energy") and key in out.log):
+                    log[f"episode/{key}"] = value[finished].clone()
                 value[finished] = 0.0
         self._obs = out.obs
         self._lengths += 1

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from bfc.errors import BfcError
 from bfc.robot.joints import RobotDescription
+from bfc.robot.table import TABLE_SUFFIXES, load_limits_table
 
 __all__ = ["MJCF_SUFFIXES", "URDF_SUFFIXES", "load_robot", "resolve_robot_path"]
 
@@ -44,7 +45,7 @@ def _root_tag(path: Path) -> str | None:
 
 
 def load_robot(source: str, base_dir: Path | None = None, keyframe: str | None = None) -> RobotDescription:
-    """Load joint limits from a ``.urdf`` file, an ``.xml``/``.mjcf`` file, or a Gymnasium env id.
+    """Load joint limits from a ``.urdf`` file, an ``.xml``/``.mjcf`` file, a limits table or a Gymnasium env id.
 
     Anything without a URDF or MJCF suffix is treated as a Gymnasium env id (``"HalfCheetah-v5"``). An ``.xml``
     file whose root element is ``<robot>`` is read as URDF.
@@ -62,6 +63,11 @@ def load_robot(source: str, base_dir: Path | None = None, keyframe: str | None =
             source that has none.
     """
     suffix = Path(source).suffix.lower()
+    if suffix in TABLE_SUFFIXES:
+        path = resolve_robot_path(source, base_dir)
+        if not path.is_file():
+            raise BfcError(f"limits table '{source}' not found", file=path, fix="check the path")
+        return load_limits_table(path)
     if suffix in URDF_SUFFIXES | MJCF_SUFFIXES:
         path = resolve_robot_path(source, base_dir)
         if not path.is_file():

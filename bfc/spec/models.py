@@ -216,13 +216,19 @@ class Spec(_Model):
     """A bfc spec: an env, where bounds come from, and the barrier terms to add to its reward."""
 
     env: EnvSpec = Field(description="The environment; a bare string is taken as its id.")
-    robot: str | None = Field(
+    robot: str | list[str] | None = Field(
         default=None,
-        description="Where joint bounds come from: a URDF or MJCF path (relative to the spec file), "
-        "'env' (the env's own MuJoCo model), or omitted when every barrier gives explicit bounds.",
+        description="Where joint bounds come from: a URDF, MJCF or limits-table path (relative to the spec file), "
+        "'env' (the env's own MuJoCo model), or a list of them: bounds are then the intersection of every "
+        "source's limits (joints and nominal pose from the first). Omit it when every barrier gives explicit bounds.",
     )
     keyframe: str | None = Field(default=None, description="MJCF keyframe used as the nominal pose (default qpos0).")
     barriers: list[BarrierSpec] = Field(min_length=1, description="Barrier terms, each logged by name.")
+    shaping: bool = Field(
+        default=True,
+        description="Add the barrier reward to the env's (true), or compute and log it only (false: a vanilla spec "
+        "that logs the same metrics). `--shaping/--no-shaping` and the make_env argument override it.",
+    )
     scale_by_dt: bool = Field(
         default=False,
         description="Multiply r_BF by the control period dt (use when the task reward is scaled by dt).",
@@ -231,6 +237,16 @@ class Spec(_Model):
         default=None,
         description="Trainer section, read by `bfc train` (validated there, not by `bfc compile`).",
     )
+
+    @field_validator("robot")
+    @classmethod
+    def _robot_sources(cls, value: str | list[str] | None) -> str | list[str] | None:
+        if isinstance(value, list):
+            if not value:
+                raise ValueError("must name at least one source | fix: give a path, 'env', or a list of them")
+            if len(set(value)) != len(value):
+                raise ValueError("lists a source twice | fix: name each source once")
+        return value
 
     @field_validator("env", mode="before", json_schema_input_type=EnvSpec | str)
     @classmethod

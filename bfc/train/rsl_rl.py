@@ -89,6 +89,8 @@ def train_rsl_rl(
     from bfc.inject.factory import make_rsl_rl_env
 
     torch.manual_seed(seed)
+    if trainer.device == "cpu":
+        torch.set_num_threads(1)  # runs share the cores with each other and with the physics threads
     cfg = rsl_rl_config(trainer)
     steps_per_iteration = trainer.num_envs * cfg["num_steps_per_env"]
     iterations = max(1, -(-timesteps // steps_per_iteration))

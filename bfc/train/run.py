@@ -27,7 +27,7 @@ def default_run_dir(env_id: str, spec_path: Path, variant: str, seed: int) -> Pa
 def train(
     spec: str | Path,
     *,
-    shaping: bool = True,
+    shaping: bool | None = None,
     variant: str | None = None,
     seed: int | None = None,
     timesteps: int | None = None,
@@ -38,7 +38,7 @@ def train(
 
     Args:
         spec: Spec path (its ``trainer:`` section says how to train).
-        shaping: Add the barrier reward (ignored when ``variant`` is given; ``vanilla`` means no shaping).
+        shaping: Add the barrier reward (None: as the spec's ``shaping:`` says; ignored when ``variant`` is given).
         variant: ``vanilla`` | ``quadratic`` | ``exponential`` | ``spec`` (see :mod:`bfc.train.variants`).
         seed: Seed (default: the trainer section's).
         timesteps: Budget (default: the trainer section's).
@@ -53,7 +53,9 @@ def train(
     """
     loaded = load_spec(spec)
     trainer = parse_trainer(loaded.spec.trainer, str(loaded.path))
-    chosen: Variant = make_variant(loaded, variant or ("spec" if shaping else "vanilla"))
+    if variant is None:
+        variant = "spec" if (loaded.spec.shaping if shaping is None else shaping) else "vanilla"
+    chosen: Variant = make_variant(loaded, variant)
     seed = trainer.seed if seed is None else seed
     timesteps = trainer.timesteps if timesteps is None else timesteps
     compiled = compile_spec(chosen.loaded)

@@ -3,7 +3,7 @@
 - ``vanilla``: the spec as written with shaping off (the barrier is still computed and logged);
 - ``quadratic`` / ``exponential``: every barrier's ``type`` swapped to that kernel, keeping ``delta.a``
   (``delta.b`` is kept when present and set to :data:`DEFAULT_B` when swapping from quadratic);
-- ``spec``: the spec exactly as written, shaping on.
+- ``spec``: the spec exactly as written (shaping as its ``shaping:`` field says, on by default).
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def make_variant(loaded: LoadedSpec, name: str) -> Variant:
             f"unknown variant {name!r}", field="--variants", fix=f"use some of {', '.join(VARIANTS)} (or quad, exp)"
         )
     if name in {"vanilla", "spec"}:
-        return Variant(name=name, loaded=loaded, shaping=name == "spec")
+        return Variant(name=name, loaded=loaded, shaping=name == "spec" and loaded.spec.shaping)
     raw = copy.deepcopy(yaml.safe_load(loaded.text))
     for i, barrier in enumerate(raw["barriers"]):
         if barrier["type"] == "custom":
