@@ -279,7 +279,8 @@ def test_compile_bad_input(runner: CliRunner, tmp_path: Path, user_error: UserEr
     spec, named_file = build(tmp_path)
     result = invoke(runner, "compile", spec, "-o", tmp_path / "out.lock.json")
     message = user_error(result)
-    assert message.startswith(str(named_file)), message
+    assert str(named_file) in message, message  # the broken file (a robot file is named after the spec)
+    assert message.startswith(str(spec)) or message.startswith(str(named_file)), message
     if field is not None:
         assert f"field '{field}'" in message
     for word in words:

@@ -88,9 +88,11 @@ def test_bundled_spec_parses(path: Path) -> None:
     spec = loaded.spec
     assert isinstance(spec, Spec)
     assert spec.barriers
-    expected = ExponentialBarrierSpec if "exp" in path.stem else QuadraticBarrierSpec
+    # Go1 "vanilla" specs carry the exponential barrier with shaping off (it is still computed and logged).
+    expected = ExponentialBarrierSpec if "exp" in path.stem or "vanilla" in path.stem else QuadraticBarrierSpec
     assert all(isinstance(b, expected) for b in spec.barriers)
-    assert spec.env.id.endswith(("-v1", "-v5"))
+    assert spec.shaping is ("vanilla" not in path.stem)
+    assert spec.env.id.endswith(("-v1", "-v5")) or spec.env.id.startswith("bfc/")
 
 
 def test_minimal_spec_gets_the_documented_defaults() -> None:
