@@ -8,6 +8,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from bfc.compiler.resolved import ResolvedSpec
 from bfc.errors import BfcError
 
@@ -55,8 +57,20 @@ def read_lock(path: Path) -> ResolvedSpec:
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
         resolved = ResolvedSpec.model_validate(data["resolved"])
+    except ValidationError as e:
+        first = e.errors(include_url=False)[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise BfcError(
+            f"the lock file does not match this bfc version's schema ({e.error_count()} problem(s); first: "
+            f"'{where}': {first['msg']})",
+            file=path,
+            fix="re-create it with `bfc compile SPEC` using this bfc version",
+        ) from e
     except (OSError, ValueError, KeyError, TypeError) as e:
-        raise BfcError(f"cannot read the lock file ({e})", file=path, fix="re-create it with `bfc compile SPEC`") from e
+        reason = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise BfcError(
+            f"cannot read the lock file ({reason})", file=path, fix="re-create it with `bfc compile SPEC`"
+        ) from e
     if data.get("hash") != resolved.content_hash():
         raise BfcError(
             "the lock file's hash does not match its content (it was edited)",

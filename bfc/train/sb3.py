@@ -128,6 +128,10 @@ def train_sb3(
         note = f"resumed from {path.name} ({step} steps); dropped {dropped} episode rows logged after it"
     else:
         kwargs = dict(trainer.hyperparameters)
+        if trainer.algo in {"sb3.td3", "sb3.sac"}:
+            # A replay buffer larger than the budget never fills: capping it changes nothing in training but
+            # memory and checkpoint size (SB3 pickles the whole allocated buffer: ~300 MB at 1e6 for HalfCheetah).
+            kwargs["buffer_size"] = min(int(kwargs.get("buffer_size", 1_000_000)), timesteps)
         if trainer.action_noise and trainer.algo in {"sb3.td3", "sb3.sac"}:
             from stable_baselines3.common.noise import NormalActionNoise
 
