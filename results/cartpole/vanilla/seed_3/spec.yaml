@@ -1,0 +1,20 @@
+# CartPole with an exponential barrier on the pole angle (Nilaksh et al., ICRA 2024, Sec. IV-A).
+# b * phi = 20 * 0.2095 = 4.19, so h(0) = a * (1 - 2 exp(-4.19)) = 0.97 a > 0: the barrier is flat
+# near the upright pole and steep near CartPole-v1's failure angle.
+env: CartPole-v1
+barriers:
+  - name: pole_angle
+    type: exponential
+    indices: [2]
+    velocity_indices: [3]
+    bounds: [[-0.2095, 0.2095]]
+    delta: {a: 1.0, b: 20.0}
+    gamma: 1.0
+    hdot: analytic
+# PPO with rl-baselines3-zoo's CartPole-v1 hyperparameters (constant learning rate and clip range here).
+trainer:
+  algo: sb3.ppo
+  timesteps: 100000
+  num_envs: 8
+  checkpoint_every: 20000
+  hyperparameters: {n_steps: 32, batch_size: 256, gae_lambda: 0.8, gamma: 0.98, n_epochs: 20, ent_coef: 0.0, learning_rate: 0.001, clip_range: 0.2}
