@@ -1,0 +1,156 @@
+"""The PNG plots of a comparison report (matplotlib, without pyplot's global state)."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bfc.evaluate.comparison import _num, second_plot_name
+
+__all__ = ["plot_curve", "plot_energy_velocity", "plot_stabilise", "plot_terms", "plot_violations", "write_plots"]
+
+
+def _save(fig: Any, path: Path) -> None:  # noqa: ANN401 - a matplotlib Figure
+    """Save a figure as PNG atomically (temp file beside ``path``, then rename)."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, format="png")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _figure(ncols: int = 1) -> tuple[Any, list[Any]]:
+    """A pyplot-free figure (Agg canvas, no global state) with ``ncols`` axes."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.5 * ncols, 4.2), layout="constrained")
+    return fig, list(np.atleast_1d(fig.subplots(1, ncols)))
+
+
+def _no_data(ax: Any, text: str = "no finished runs yet") -> None:  # noqa: ANN401
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="grey")
+
+
+def _draw_curves(ax: Any, s: dict[str, Any], metric: str, ylabel: str, title: str) -> None:  # noqa: ANN401
+    """Mean line and CI band per variant of one training curve."""
+    x = np.asarray(s["bin_ends"])
+    drawn = False
+    for i, v in enumerate(s["variants"]):
+        c = s["curves"][metric][v]
+        mean = np.asarray(c["mean"], dtype=np.float64)
+        if not np.isfinite(mean).any():
+            continue
+        n = len(s["table"][v]["seeds_finished"])
+        ax.plot(x, mean, color=f"C{i}", marker=".", label=f"{v} (n={n})")
+        low, high = np.asarray(c["ci_low"], dtype=np.float64), np.asarray(c["ci_high"], dtype=np.float64)
+        ax.fill_between(x, low, high, color=f"C{i}", alpha=0.2, linewidth=0)
+        drawn = True
+    ax.set(xlabel="training timesteps (env steps)", ylabel=ylabel, title=title, xlim=(0, s["budget"]))
+    if drawn:
+        ax.legend(loc="best", fontsize="small")
+    else:
+        _no_data(ax)
+
+
+def plot_curve(s: dict[str, Any], path: Path) -> None:
+    """``curve_velocity.png``: the curve metric vs timesteps, with the relative-time target."""
+    fig, (ax,) = _figure()
+    velocity = s["has_velocity"]
+    ylabel = "mean forward velocity (m/s)" if velocity else "episode return, vanilla reward"
+    title = f"{s['env_id']}: training {'velocity' if velocity else 'return'}, mean and 95% CI over seeds"
+    _draw_curves(ax, s, s["curve_metric"], ylabel, title)
+    if math.isfinite(s["target"]):
+        ax.axhline(s["target"], color="grey", linestyle="--", linewidth=1, label=f"target ({s['reference']} best)")
+        ax.legend(loc="best", fontsize="small")
+    _save(fig, path)
+
+
+def plot_terms(s: dict[str, Any], path: Path) -> None:
+    """``terms.png``: training vanilla return and barrier return per variant, two panels."""
+    fig, (left, right) = _figure(2)
+    _draw_curves(left, s, "return_vanilla", "episode return, vanilla reward", f"{s['env_id']}: vanilla return")
+    _draw_curves(right, s, "return_barrier", "episode return, barrier term", f"{s['env_id']}: barrier return")
+    _save(fig, path)
+
+
+def plot_violations(s: dict[str, Any], path: Path) -> None:
+    """``violations.png``: fraction of steps outside the bounds per training episode."""
+    fig, (ax,) = _figure()
+    title = f"{s['env_id']}: bound violations in training"
+    _draw_curves(ax, s, "violation_fraction", "fraction of steps outside the bounds", title)
+    _save(fig, path)
+
+
+def plot_energy_velocity(
+    s: dict[str, Any], path: Path, x_field: str = "mean_velocity", y_field: str = "energy"
+) -> None:
+    """``energy_vs_velocity.png``: one point per evaluated run, eval mean velocity (or ``x_field``) vs eval energy."""
+    labels = {
+        "mean_velocity": "eval mean forward velocity (m/s)",
+        "return_vanilla": "eval episode return (task reward)",
+        "energy": "eval episode energy E = Σ dθ·τ (J)",
+        "energy_abs": "eval episode energy |E| = Σ |dθ·τ| (J)",
+    }
+    fig, (ax,) = _figure()
+    drawn = False
+    for i, v in enumerate(s["variants"]):
+        stats = s["table"][v]["eval"]
+        seeds = list(stats[y_field]["per_seed"])
+        x = [_num(stats[x_field]["per_seed"][k]) for k in seeds]
+        y = [_num(stats[y_field]["per_seed"][k]) for k in seeds]
+        if seeds:
+            ax.scatter(x, y, color=f"C{i}", label=f"{v} (n={len(seeds)})", s=36)
+            drawn = True
+    what = "velocity" if x_field == "mean_velocity" else "return"
+    ax.set(xlabel=labels[x_field], ylabel=labels[y_field],
+           title=f"{s['env_id']}: energy vs {what}, one point per run")  # fmt: skip
+    if drawn:
+        ax.legend(loc="best", fontsize="small")
+    else:
+        _no_data(ax, "no evaluated runs")
+    _save(fig, path)
+
+
+def plot_stabilise(s: dict[str, Any], path: Path) -> None:
+    """``energy_to_stabilise.png``: energy to stabilise vs initial angle, mean and CI band per variant."""
+    fig, (ax,) = _figure()
+    drawn = False
+    for i, v in enumerate(s["variants"]):
+        c = s["stabilise"].get(v) or {}
+        if not c.get("angles") or not np.isfinite(np.asarray(c["mean"], dtype=np.float64)).any():
+            continue
+        x = np.asarray(c["angles"])
+        ax.plot(x, np.asarray(c["mean"], dtype=np.float64), color=f"C{i}", marker="o", label=f"{v} (n={c['runs']})")
+        low, high = np.asarray(c["ci_low"], dtype=np.float64), np.asarray(c["ci_high"], dtype=np.float64)
+        ax.fill_between(x, low, high, color=f"C{i}", alpha=0.2, linewidth=0)
+        drawn = True
+    ax.set(xlabel="initial pole angle (rad)", ylabel="energy to stabilise Σ |F·dx| (J)",
+           title=f"{s['env_id']}: energy to stabilise (stabilised starts), mean and 95% CI")  # fmt: skip
+    if drawn:
+        ax.legend(loc="best", fontsize="small")
+    else:
+        _no_data(ax, "no evaluated runs")
+    _save(fig, path)
+
+
+def write_plots(s: dict[str, Any], out_dir: Path) -> list[Path]:
+    """Write every plot of the report into ``out_dir``; return their paths."""
+
+    def energy_vs_return(s: dict[str, Any], path: Path) -> None:
+        plot_energy_velocity(s, path, x_field="return_vanilla", y_field="energy_abs")
+
+    plots = {"energy_vs_velocity.png": plot_energy_velocity, "energy_to_stabilise.png": plot_stabilise,
+             "energy_vs_return.png": energy_vs_return}  # fmt: skip
+    second = (second_plot_name(s), plots[second_plot_name(s)])
+    jobs = [("curve_velocity.png", plot_curve), second, ("terms.png", plot_terms), ("violations.png", plot_violations)]
+    for name, plot in jobs:
+        plot(s, out_dir / name)
+    return [out_dir / name for name, _ in jobs]
