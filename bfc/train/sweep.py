@@ -531,6 +531,10 @@ def _mean_std(stats: dict[str, Any]) -> str:
     return _num(stats["mean"]) + (f" ± {_num(stats['std'], 3)}" if stats["n"] > 1 else "")
 
 
+_CONTEXT = {"return_vanilla": "return (task)", "energy_abs": "energy (abs)", "violation_fraction": "violation fraction"}
+"""Columns shown beside the ranking metric (the metric itself is not repeated)."""
+
+
 def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, Any]) -> Path:
     """Write ``<out>/ranking.md``: rank, values, metric mean ± std, eval energy, violations, seeds, failures.
 
@@ -538,6 +542,7 @@ def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, An
         The path written.
     """
     metric, keys = request["metric"], list(request["params"])
+    context = [c for c in _CONTEXT if c != metric]  # the task return and energy always shown beside the metric
     better = "lower" if request["minimize"] else "higher"
     budget = request["timesteps"] or "the spec's"
     lines = [
@@ -549,8 +554,8 @@ def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, An
         "Grid: " + "; ".join(f"`{k}` = {', '.join(_fmt(v) for v in vs)}" for k, vs in request["params"].items()),
         "",
         "| rank | " + " | ".join(f"`{k}`" for k in keys)
-        + f" | {metric} | energy (abs) | violation fraction | seeds finished | failures |",
-        "|---:|" + "---:|" * len(keys) + "---:|---:|---:|---:|---|",
+        + f" | {metric} | " + " | ".join(_CONTEXT[c] for c in context) + " | seeds finished | failures |",
+        "|---:|" + "---:|" * (len(keys) + 1 + len(context)) + "---:|---|",
     ]  # fmt: skip
     for point in ranked:
         failures = "; ".join(f"seed {r['seed']}: {r['error']}" for r in point["runs"] if r["error"])
@@ -561,8 +566,7 @@ def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, An
             str(point["rank"]) if point["rank"] else "-",
             *(_fmt(point["values"][k]) for k in keys),
             metric_text,
-            _mean_std(point["summary"]["energy_abs"]),
-            _mean_std(point["summary"]["violation_fraction"]),
+            *(_mean_std(point["summary"][c]) if c in point["summary"] else "-" for c in context),
             f"{point['n_finished']}/{len(point['runs'])}",
             failures.replace("|", "\\|") or "",
         ]
