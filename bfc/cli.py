@@ -28,6 +28,8 @@ app = typer.Typer(
 )
 inspect_app = typer.Typer(help="Inspect robots and models.", no_args_is_help=True)
 app.add_typer(inspect_app, name="inspect")
+deploy_app = typer.Typer(help="Run an exported policy on a robot (simulated, replayed or real).", no_args_is_help=True)
+app.add_typer(deploy_app, name="deploy")
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -245,6 +247,62 @@ def report_command(
     from bfc.evaluate.report import write_report
 
     typer.echo(f"written {write_report(directory, evaluate=evaluate)}")
+
+
+@app.command("export")
+@_user_errors
+def export_command(
+    run: Annotated[Path, typer.Argument(help="Run directory of an rsl-rl Go1 training.")],
+    formats: Annotated[str, typer.Option("--format", help="Comma list: torchscript, onnx.")] = "torchscript,onnx",
+    output: Annotated[
+        Path | None, typer.Option("-o", "--output", help="Bundle directory (default RUN/deploy).")
+    ] = None,
+) -> None:
+    """Export RUN's policy (normalizer folded in) as TorchScript and ONNX, with a manifest.json for deploy."""
+    from bfc.deploy.export import export_run
+
+    bundle = export_run(run, out_dir=output, formats=tuple(f.strip() for f in formats.split(",") if f.strip()))
+    typer.echo(f"bundle written to {bundle}")
+
+
+@deploy_app.command("go1")
+@_user_errors
+def deploy_go1_command(
+    bundle: Annotated[Path, typer.Argument(help="Bundle directory from bfc export (or a run directory).")],
+    backend: Annotated[str, typer.Option("--backend", help="sim | unitree | replay.")] = "sim",
+    duration: Annotated[float, typer.Option("--duration", min=0.0, help="Seconds, start-up ramp included.")] = 10.0,
+    command: Annotated[str, typer.Option("--command", help="vx,vy,yaw_rate command.")] = "0.5,0,0",
+    yes_real_robot: Annotated[
+        bool, typer.Option("--yes-real-robot", help="Confirm that commands go to a real Go1 (unitree backend).")
+    ] = False,
+    log: Annotated[Path | None, typer.Option("--log", help="Per-step log (.npz or .jsonl).")] = None,
+    runtime: Annotated[str, typer.Option("--runtime", help="onnx | torchscript.")] = "onnx",
+) -> None:
+    """Run the bundle's policy on a Go1 at 50 Hz with barrier-based runtime safety."""
+    from bfc.deploy.go1 import deploy_go1
+    from bfc.errors import BfcError
+
+    try:
+        parsed = tuple(float(x) for x in command.split(","))
+    except ValueError:
+        parsed = ()
+    if len(parsed) != 3:
+        raise BfcError(
+            f"cannot read --command {command!r}", field="--command", fix="write vx,vy,yaw_rate, e.g. 0.5,0,0"
+        )
+    report = deploy_go1(
+        bundle,
+        backend=backend,
+        duration_s=duration,
+        command=parsed,
+        yes_real_robot=yes_real_robot,
+        log_path=log,
+        runtime=runtime,
+    )
+    for line in report.lines():
+        typer.echo(line)
+    if report.trip is not None:
+        raise typer.Exit(code=1)
 
 
 @app.command("schema")

@@ -1,0 +1,210 @@
+"""``bfc deploy go1``: run a bundle on a Go1, simulated (``sim``), recorded (``replay``) or real (``unitree``).
+
+:func:`deploy_go1` is what the CLI calls: it loads the bundle (checking the policy file's sha256), builds the
+backend, runs the :class:`~bfc.deploy.loop.ControlLoop` and returns a :class:`DeployReport` with the trip (if
+any), the loop timing, the log path and the log's metrics (:func:`~bfc.deploy.log.summarise_log`).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from bfc.deploy.backends.base import Backend
+from bfc.deploy.loop import ControlLoop, TimingStats
+from bfc.deploy.manifest import MANIFEST_NAME, Manifest
+from bfc.deploy.policy import load_policy
+from bfc.deploy.safety import SafetyConfig, Trip
+from bfc.errors import BfcError
+
+__all__ = ["BACKENDS", "DeployReport", "deploy_go1", "make_backend", "resolve_bundle"]
+
+BACKENDS = ("sim", "replay", "unitree")
+
+
+@dataclass
+class DeployReport:
+    """What a deployment did."""
+
+    backend: str
+    steps: int
+    """Control periods, damping included."""
+    ramp_steps: int
+    policy_steps: int
+    damping_steps: int
+    trip: Trip | None
+    """The safety trip, or ``None`` when the run reached its duration."""
+    end_reason: str
+    """``duration``, ``trip``, ``interrupted`` or ``error``."""
+    timing: TimingStats
+    log_path: Path | None
+    summary: dict[str, Any] = field(default_factory=dict)
+    """Metrics of the log (:func:`bfc.deploy.log.summarise_log`)."""
+    warnings: int = 0
+    """Periods with a barrier term's ``h`` below the warning threshold."""
+
+    @property
+    def trip_reason(self) -> str | None:
+        """The trip's reason (``tilt``, ``joint_limit``, ...) or ``None``."""
+        return self.trip.reason.value if self.trip is not None else None
+
+    def lines(self) -> list[str]:
+        """A short human-readable report."""
+        out = [
+            f"backend {self.backend}: {self.steps} periods ({self.ramp_steps} ramp, {self.policy_steps} policy, "
+            f"{self.damping_steps} damping), ended by {self.end_reason}",
+            f"trip: {self.trip}" if self.trip else "trip: none",
+            f"timing: {self.timing.line()}",
+        ]
+        s = self.summary
+        if s.get("policy_steps"):
+            out.append(
+                f"policy phase: energy {s.get('energy_J', float('nan')):.2f} J (|.| {s.get('energy_abs_J', 0):.2f} J), "
+                f"mean power {s.get('mean_power_W', float('nan')):.1f} W, action change "
+                f"{s.get('action_change', float('nan')):.4f}, violations {s.get('violation_fraction', 0):.3f}, "
+                f"min h {s.get('min_h', float('nan')):.3f}"
+            )
+        if "final_base_height" in s:
+            out.append(
+                f"sim ground truth: moved {s.get('distance_x_m', float('nan')):.2f} m in x at "
+                f"{s.get('mean_vx', float('nan')):.2f} m/s, trunk height {s.get('min_base_height', float('nan')):.3f}"
+                f" m lowest / {s['final_base_height']:.3f} m last in the policy phase"
+            )
+        if self.warnings:
+            out.append(f"warnings: barrier h below threshold in {self.warnings} periods")
+        if self.log_path:
+            out.append(f"log: {self.log_path}")
+        return out
+
+
+def resolve_bundle(path: str | Path) -> Path:
+    """The bundle directory: ``path`` itself, or ``path/deploy`` for a run directory.
+
+    Raises:
+        BfcError: Neither holds a ``manifest.json``.
+    """
+    path = Path(path)
+    if path.is_file() and path.name == MANIFEST_NAME:
+        return path.parent
+    for candidate in (path, path / "deploy"):
+        if (candidate / MANIFEST_NAME).is_file():
+            return candidate
+    raise BfcError("no deploy bundle here (no manifest.json)", file=path, fix="export the run first: `bfc export RUN`")
+
+
+def make_backend(
+    name: str, manifest: Manifest, *, realtime: bool, yes_real_robot: bool = False, **options: Any
+) -> Backend:
+    """Build a backend by name.
+
+    Args:
+        name: ``sim``, ``replay`` or ``unitree``.
+        manifest: The bundle's manifest.
+        realtime: Whether the loop runs in real time (the sim then runs its physics thread).
+        yes_real_robot: The operator confirmed driving the real robot (required by ``unitree``).
+        **options: Backend options (sim: ``noise``, ``latency_periods``, ``init_pose``, ``physics_dt``, ``seed``,
+            ``damping_kd``; replay: ``states`` (a list or a log path); unitree: ``local_port``, ``target_ip``,
+            ``target_port``, ``damping_kd``, ...).
+
+    Raises:
+        BfcError: Unknown backend, missing options, or ``unitree`` without confirmation.
+    """
+    if name == "sim":
+        from bfc.deploy.backends.sim import SimBackend
+
+        return SimBackend(manifest, realtime=realtime, **options)
+    if name == "replay":
+        from bfc.deploy.backends.replay import ReplayBackend
+
+        if "states" not in options:
+            raise BfcError("the replay backend needs states", fix="pass states=<log.npz> or a list of RobotState")
+        return ReplayBackend(**options)
+    if name == "unitree":
+        from bfc.deploy.backends.unitree import UnitreeBackend
+
+        return UnitreeBackend(manifest, confirmed=yes_real_robot, **options)
+    raise BfcError(f"unknown deploy backend {name!r}", fix=f"choose one of {list(BACKENDS)}")
+
+
+def deploy_go1(
+    bundle: str | Path,
+    backend: str = "sim",
+    duration_s: float = 10.0,
+    command: Sequence[float] = (0.5, 0.0, 0.0),
+    yes_real_robot: bool = False,
+    log_path: str | Path | None = None,
+    realtime: bool | None = None,
+    *,
+    runtime: str = "onnx",
+    safety: SafetyConfig | None = None,
+    ramp_s: float = 2.0,
+    damp_s: float = 0.5,
+    echo: Callable[[str], None] | None = None,
+    **backend_options: Any,
+) -> DeployReport:
+    """Run a deploy bundle on a Go1 backend.
+
+    Args:
+        bundle: The bundle directory (or a run directory holding ``deploy/``).
+        backend: ``sim``, ``replay`` or ``unitree``.
+        duration_s: Run length, the 2 s start-up ramp included (s).
+        command: ``(vx, vy, yaw_rate)`` for the whole run.
+        yes_real_robot: Confirmation required by the ``unitree`` backend (the CLI's ``--yes-real-robot``).
+        log_path: Per-step log (``.npz`` or ``.jsonl``); default ``<bundle>/logs/deploy-<backend>.npz``.
+        realtime: Pace the loop with the clock. Default: ``True`` for ``unitree``, ``False`` (as fast as possible,
+            physics in lock-step) for ``sim`` and ``replay``.
+        runtime: Policy runtime, ``onnx`` or ``torchscript``.
+        safety: Safety limits (default :class:`SafetyConfig`).
+        ramp_s: Start-up ramp to the default pose (s).
+        damp_s: Damping time at the end before stopping (s).
+        echo: Called with trip / warning lines (default: print to stderr).
+        **backend_options: Passed to the backend (see :func:`make_backend`).
+
+    Returns:
+        The report.
+
+    Raises:
+        ManifestMismatch: The bundle does not fit the backend's robot (nothing was sent).
+        BfcError: Bad bundle, backend or options; ``unitree`` without ``yes_real_robot``.
+    """
+    directory = resolve_bundle(bundle)
+    manifest = Manifest.load(directory)
+    if realtime is None:
+        realtime = backend == "unitree"
+    policy = load_policy(directory, runtime=runtime, manifest=manifest)
+    robot = make_backend(backend, manifest, realtime=realtime, yes_real_robot=yes_real_robot, **backend_options)
+    if log_path is None:
+        log_path = directory / "logs" / f"deploy-{backend}.npz"
+    loop = ControlLoop(
+        manifest,
+        policy,
+        robot,
+        command=command,
+        duration_s=duration_s,
+        ramp_s=ramp_s,
+        damp_s=damp_s,
+        safety=safety,
+        realtime=realtime,
+        log_path=log_path,
+        echo=echo or (lambda line: print(line, file=sys.stderr)),
+    )
+    result = loop.run()
+    from bfc.deploy.log import summarise_log
+
+    summary = summarise_log(result.log_path) if result.log_path is not None else {}
+    return DeployReport(
+        backend=backend,
+        steps=result.steps,
+        ramp_steps=result.ramp_steps,
+        policy_steps=result.policy_steps,
+        damping_steps=result.damping_steps,
+        trip=result.trip,
+        end_reason=result.end_reason,
+        timing=result.timing,
+        log_path=result.log_path,
+        summary=summary,
+        warnings=result.warnings,
+    )
