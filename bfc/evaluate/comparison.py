@@ -384,6 +384,12 @@ def _eval_value(record: RunRecord, name: str) -> float:
     assert record.eval_summary is not None
     if name == "energy_to_stabilise":
         return stabilise_energy(record.eval_summary.get("stabilise"))
+    if name == "energy_abs_per_step":
+        # Episodes that end early (falls) spend less energy in all; per step, runs of any length compare.
+        rows = record.eval_summary.get("per_episode") or []
+        values = [_num(r.get("energy_abs")) / r["length"] for r in rows if r.get("length")]
+        values = [v for v in values if math.isfinite(v)]
+        return float(np.mean(values)) if values else math.nan
     return _num(record.eval_summary.get("mean", {}).get(name))
 
 
@@ -486,15 +492,18 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
     # stabilise (CartPole), or, for envs with neither (Go1 tracking tasks), the eval energy sum |dq * tau|.
     has_stabilise = any(r.evaluated and r.eval_summary.get("stabilise") for r in records)
     mode = "velocity" if velocity else "stabilise" if has_stabilise else "energy"
-    energy_name = {"velocity": "actuation_coefficient", "stabilise": "energy_to_stabilise", "energy": "energy_abs"}[
-        mode
-    ]
+    energy_name = {
+        "velocity": "actuation_coefficient",
+        "stabilise": "energy_to_stabilise",
+        "energy": "energy_abs_per_step",
+    }[mode]
     relative_key = {
         "velocity": "relative_actuation_coefficient",
         "stabilise": "relative_energy_to_stabilise",
-        "energy": "relative_energy",
+        "energy": "relative_energy_per_step",
     }[mode]
-    eval_names = (*EVAL_FIELDS, *(("energy_to_stabilise",) if mode == "stabilise" else ()))
+    extra_fields = {"velocity": (), "stabilise": ("energy_to_stabilise",), "energy": ("energy_abs_per_step", "length")}
+    eval_names = (*EVAL_FIELDS, *extra_fields[mode])
     n_finished = {v: len(rs) for v, rs in finished.items()}
     stats = {v: {name: _eval_stats(by_variant[v], name, f"eval/{name}/{v}") for name in eval_names} for v in variants}
     ref = list(stats[reference][energy_name]["per_seed"].values())

@@ -81,11 +81,23 @@ def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
     ref = s["reference"]
     mode = s.get("mode", "velocity" if s["has_velocity"] else "stabilise")
     goal = "best velocity" if s["has_velocity"] else "best return"
-    first = {"velocity": "rel. actuation coef.", "stabilise": "rel. energy to stabilise", "energy": "rel. energy (abs)"}
+    first = {
+        "velocity": "rel. actuation coef.",
+        "stabilise": "rel. energy to stabilise",
+        "energy": "rel. energy per step (abs)",
+    }
     heads = ["variant", "seeds (eval)", f"{first[mode]} [95% CI]", f"rel. time to {ref}'s {goal} [95% CI]",
              f"reached target ({ref})"]  # fmt: skip
-    fields = {"velocity": ["mean_velocity"], "stabilise": ["energy_to_stabilise"], "energy": []}[mode]
-    heads += {"velocity": ["velocity (m/s)"], "stabilise": ["energy to stabilise (J)"], "energy": []}[mode]
+    fields = {
+        "velocity": ["mean_velocity"],
+        "stabilise": ["energy_to_stabilise"],
+        "energy": ["energy_abs_per_step", "length"],
+    }[mode]
+    heads += {
+        "velocity": ["velocity (m/s)"],
+        "stabilise": ["energy to stabilise (J)"],
+        "energy": ["energy_abs per step (J)", "episode length"],
+    }[mode]
     heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "action change", "violation fraction"]
     return heads, [*fields, "energy", "energy_abs", "return_vanilla", "action_change", "violation_fraction"]
 
@@ -120,8 +132,9 @@ def _table_section(s: dict[str, Any]) -> list[str]:
                      f"episodes, then over seeds; relative = variant mean / {ref} mean.")  # fmt: skip
     elif s.get("mode") == "energy":
         lines.append("- The env has no forward velocity to normalise by, so the relative column compares the eval "
-                     f"energy |E| = Σ |dθ·τ| per episode: variant mean / {ref} mean over seeds (the paper's Go1 "
-                     "figure: 78% of vanilla's energy).")  # fmt: skip
+                     "energy per step Σ |dθ·τ| / episode length (episodes that fall early spend less in all): "
+                     f"variant mean / {ref} mean over seeds (the paper's Go1 figure: 78% of vanilla's "
+                     "energy).")  # fmt: skip
     else:
         lines.append("- The env has no forward velocity, so the energy column is the energy to stabilise: Σ |F·dx| "
                      "(J) from each initial pole angle until stabilised, mean over the angles the run stabilised; "

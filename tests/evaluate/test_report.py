@@ -277,3 +277,23 @@ def test_report_on_copy_of_real_cartpole_results(tmp_path: Path) -> None:
     assert "energy_to_stabilise.png" in md
     for name in (*PLOTS, "energy_to_stabilise.png"):
         assert (out / name).stat().st_size > 1000
+
+
+def test_env_without_velocity_or_stabilise_compares_energy_per_step(tmp_path: Path) -> None:
+    """Go1-style: no velocity, no stabilise; a vanilla that falls early spends less per episode, more per step."""
+    out = tmp_path / "go1"
+    write_compare(out, ["vanilla", "exponential"], [0, 1])
+    lengths = {"vanilla": [200, 400], "exponential": [1000, 1000]}
+    energies = {"vanilla": [60.0, 80.0], "exponential": [80.0, 100.0]}
+    for variant in lengths:
+        for seed in (0, 1):
+            mean = {"energy_abs": energies[variant][seed], "length": lengths[variant][seed]}
+            write_run(out / variant / f"seed_{seed}", variant, seed, ramp(1.0), mean, velocity=False)
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["mode"] == "energy" and summary["energy_metric"] == "energy_abs_per_step"
+    per_step = {v: np.mean([e / n for e, n in zip(energies[v], lengths[v], strict=True)]) for v in lengths}
+    relative = summary["table"]["exponential"]["relative_energy_per_step"]
+    assert relative["mean"] == pytest.approx(per_step["exponential"] / per_step["vanilla"])
+    assert (out / "energy_vs_return.png").stat().st_size > 0
+    assert "rel. energy per step (abs)" in (out / "report.md").read_text()
