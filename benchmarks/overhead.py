@@ -92,6 +92,7 @@ def batched_overhead(n: int, d: int, calls: int, rounds: int) -> dict[str, float
         gamma=gamma,
     )
     barrier = Barrier(terms=(term,), dt=0.02)
+    unchecked = Barrier(terms=(term,), dt=0.02, check_nan=False)
 
     def hand_written() -> torch.Tensor:
         q, qd = obs[:, 5 : 5 + d], obs[:, 5 + d : 5 + 2 * d]
@@ -108,7 +109,9 @@ def batched_overhead(n: int, d: int, calls: int, rounds: int) -> dict[str, float
 
         return run
 
-    times = interleaved({"hand": loop(hand_written), "compiled": loop(lambda: barrier(obs))}, rounds)
+    contenders = {"hand": loop(hand_written), "compiled": loop(lambda: barrier(obs))}
+    contenders["unchecked"] = loop(lambda: unchecked(obs))
+    times = interleaved(contenders, rounds)
     return {k: v / calls for k, v in times.items()}
 
 
@@ -132,6 +135,7 @@ def main() -> None:
     print(f"    hand-written       {t['hand'] * 1e6:8.2f} us")
     print(f"    compiled bfc       {t['compiled'] * 1e6:8.2f} us")
     print(f"    ratio compiled/hand {t['compiled'] / t['hand']:7.3f}   (target <= 1.2)")
+    print(f"    without NaN check   {t['unchecked'] * 1e6:8.2f} us, ratio {t['unchecked'] / t['hand']:.3f}")
 
 
 if __name__ == "__main__":
