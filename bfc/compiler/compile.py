@@ -2,32 +2,33 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from bfc.barrier.compiled import Barrier, BarrierTerm
 from bfc.compiler.resolve import resolve_spec
 from bfc.compiler.resolved import ResolvedSpec
 from bfc.spec.load import LoadedSpec, load_spec
 
-__all__ = ["CompiledSpec", "compile_barrier", "compile_spec"]
+__all__ = ["CompiledSpec", "compile_barrier", "compile_spec", "compile_terms"]
 
 
-def compile_barrier(resolved: ResolvedSpec, check_nan: bool = True) -> Barrier:
-    """Lay out a resolved spec's barriers as batched constants.
+def compile_terms(barriers: Sequence[Any]) -> tuple[BarrierTerm, ...]:
+    """Lay out barrier terms as batched constants.
 
     Args:
-        resolved: The resolved spec.
-        check_nan: Raise on NaN in constrained entries (default on, as rsl_rl's ``check_nan``).
-
-    Returns:
-        The compiled barrier, evaluable on ``[N, obs_dim]`` NumPy or torch observations.
+        barriers: :class:`ResolvedBarrier` objects, or anything with the same attributes (``name``, ``kernel``,
+            ``params``, ``gamma``, ``weight``, ``hdot``, ``max_rate`` and ``entries`` with ``name``, ``obs_index``,
+            ``velocity_index``, ``lower``, ``upper``, ``obs_offset``, ``obs_scale``, ``velocity_scale``), such as
+            a deploy manifest's terms.
     """
     terms = []
-    for b in resolved.barriers:
+    for b in barriers:
         entries = b.entries
 
-        def column(name: str, entries: list = entries) -> tuple[float, ...]:
+        def column(name: str, entries: Sequence[Any] = entries) -> tuple[float, ...]:
             return tuple(float(getattr(e, name)) for e in entries)
 
         terms.append(
@@ -49,7 +50,22 @@ def compile_barrier(resolved: ResolvedSpec, check_nan: bool = True) -> Barrier:
                 max_rate=b.max_rate,
             )
         )
-    return Barrier(terms=tuple(terms), dt=resolved.dt, scale_by_dt=resolved.scale_by_dt, check_nan=check_nan)
+    return tuple(terms)
+
+
+def compile_barrier(resolved: ResolvedSpec, check_nan: bool = True) -> Barrier:
+    """Lay out a resolved spec's barriers as batched constants.
+
+    Args:
+        resolved: The resolved spec.
+        check_nan: Raise on NaN in constrained entries (default on, as rsl_rl's ``check_nan``).
+
+    Returns:
+        The compiled barrier, evaluable on ``[N, obs_dim]`` NumPy or torch observations.
+    """
+    return Barrier(
+        terms=compile_terms(resolved.barriers), dt=resolved.dt, scale_by_dt=resolved.scale_by_dt, check_nan=check_nan
+    )
 
 
 @dataclass(frozen=True)

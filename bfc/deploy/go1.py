@@ -9,15 +9,15 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from bfc.deploy.backends.base import Backend
-from bfc.deploy.loop import ControlLoop, TimingStats
+from bfc.deploy.loop import ControlLoop, LoopResult
 from bfc.deploy.manifest import MANIFEST_NAME, Manifest
 from bfc.deploy.policy import load_policy
-from bfc.deploy.safety import SafetyConfig, Trip
+from bfc.deploy.safety import SafetyConfig
 from bfc.errors import BfcError
 
 __all__ = ["BACKENDS", "DeployReport", "deploy_go1", "make_backend", "resolve_bundle"]
@@ -26,25 +26,13 @@ BACKENDS = ("sim", "replay", "unitree")
 
 
 @dataclass
-class DeployReport:
-    """What a deployment did."""
+class DeployReport(LoopResult):
+    """What a deployment did: the loop's result plus the backend and the metrics of its log."""
 
-    backend: str
-    steps: int
-    """Control periods, damping included."""
-    ramp_steps: int
-    policy_steps: int
-    damping_steps: int
-    trip: Trip | None
-    """The safety trip, or ``None`` when the run reached its duration."""
-    end_reason: str
-    """``duration``, ``trip``, ``interrupted`` or ``error``."""
-    timing: TimingStats
-    log_path: Path | None
+    backend: str = ""
+    """``sim``, ``replay`` or ``unitree``."""
     summary: dict[str, Any] = field(default_factory=dict)
     """Metrics of the log (:func:`bfc.deploy.log.summarise_log`)."""
-    warnings: int = 0
-    """Periods with a barrier term's ``h`` below the warning threshold."""
 
     @property
     def trip_reason(self) -> str | None:
@@ -195,16 +183,5 @@ def deploy_go1(
     from bfc.deploy.log import summarise_log
 
     summary = summarise_log(result.log_path) if result.log_path is not None else {}
-    return DeployReport(
-        backend=backend,
-        steps=result.steps,
-        ramp_steps=result.ramp_steps,
-        policy_steps=result.policy_steps,
-        damping_steps=result.damping_steps,
-        trip=result.trip,
-        end_reason=result.end_reason,
-        timing=result.timing,
-        log_path=result.log_path,
-        summary=summary,
-        warnings=result.warnings,
-    )
+    loop_fields = {f.name: getattr(result, f.name) for f in fields(LoopResult)}
+    return DeployReport(**loop_fields, backend=backend, summary=summary)

@@ -211,32 +211,11 @@ class BarrierManifest(_Model):
         Args:
             check_nan: Raise on NaN constrained entries (off: the safety monitor checks finiteness itself).
         """
-        from bfc.barrier.compiled import Barrier, BarrierTerm
+        from bfc.barrier.compiled import Barrier
+        from bfc.compiler.compile import compile_terms
 
-        terms = []
-        for t in self.terms:
-            e = t.entries
-            analytic = t.hdot == "analytic"
-            terms.append(
-                BarrierTerm(
-                    name=t.name,
-                    kernel_name=t.kernel,
-                    params=dict(t.params),
-                    entry_names=tuple(x.name for x in e),
-                    obs_indices=tuple(x.obs_index for x in e),
-                    velocity_indices=tuple(int(x.velocity_index) for x in e) if analytic else None,  # type: ignore[arg-type]
-                    lower=tuple(x.lower for x in e),
-                    upper=tuple(x.upper for x in e),
-                    gamma=t.gamma,
-                    weight=t.weight,
-                    hdot=t.hdot,
-                    obs_offset=tuple(x.obs_offset for x in e),
-                    obs_scale=tuple(x.obs_scale for x in e),
-                    velocity_scale=tuple(x.velocity_scale for x in e),
-                    max_rate=t.max_rate,
-                )
-            )
-        return Barrier(terms=tuple(terms), dt=self.dt, scale_by_dt=self.scale_by_dt, check_nan=check_nan)
+        terms = compile_terms(self.terms)
+        return Barrier(terms=terms, dt=self.dt, scale_by_dt=self.scale_by_dt, check_nan=check_nan)
 
     def joint_bounds(self, joints: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
         """Per-joint bounds: the intersection over every term that constrains the joint (by entry name).
