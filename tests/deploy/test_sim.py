@@ -42,13 +42,16 @@ def test_zero_policy_stands_10_s_without_a_trip(manifest: Manifest, tmp_path: Pa
 
 
 def test_exported_tiny_policy_10_s(bundle: Path, manifest: Manifest, tmp_path: Path) -> None:
-    """The barely trained policy (192 steps) for 10 s: the loop must complete and log, trip or not."""
+    """The sim-to-sim check of the issue: a policy exported from a short training runs 10 s without a trip.
+
+    Trained for 192 steps, its actions stay small, so the PD holds the robot near the default pose; a trip
+    here means the observation layout, joint order or action scaling is wrong in the loop.
+    """
     path = tmp_path / "tiny.npz"
     loop = ControlLoop(manifest, load_policy(bundle, "onnx"), SimBackend(manifest), duration_s=10.0,
                        realtime=False, log_path=path)  # fmt: skip
     result = loop.run()
-    assert result.end_reason in {"duration", "trip"}
-    assert result.trip is None or result.trip.reason.value in {"tilt", "joint_limit", "power"}
+    assert result.trip is None and result.end_reason == "duration", result.trip
     s = summarise_log(path)
     assert s["steps"] == result.steps > 100 and s["policy_steps"] == result.policy_steps
     assert np.isfinite(s["energy_abs_J"]) and np.isfinite(s["action_change"])
