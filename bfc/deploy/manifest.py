@@ -337,24 +337,33 @@ class Manifest(_Model):
         """The manifest as indented JSON."""
         return json.dumps(self.model_dump(mode="json"), indent=2) + "\n"
 
+    def verify_file(self, bundle: str | Path, fmt: str) -> Path:
+        """Check one policy file's sha256 and return its path.
+
+        Raises:
+            BfcError: The file is missing or its content changed since export.
+        """
+        entry = self.policy[fmt]
+        path = Path(bundle) / entry.file
+        if not path.is_file():
+            raise BfcError(f"the bundle's {fmt} policy is missing", file=path, fix="re-export the run")
+        digest = sha256_file(path)
+        if digest != entry.sha256:
+            raise BfcError(
+                f"the {fmt} policy's sha256 is {digest[:12]}..., the manifest says {entry.sha256[:12]}...",
+                file=path,
+                fix="the file changed after export; re-export the run with `bfc export RUN`",
+            )
+        return path
+
     def verify_files(self, bundle: str | Path) -> None:
         """Check every policy file's sha256.
 
         Raises:
             BfcError: A file is missing or its content changed since export.
         """
-        bundle = Path(bundle)
-        for fmt, f in self.policy.items():
-            path = bundle / f.file
-            if not path.is_file():
-                raise BfcError(f"the bundle's {fmt} policy is missing", file=path, fix="re-export the run")
-            digest = sha256_file(path)
-            if digest != f.sha256:
-                raise BfcError(
-                    f"the {fmt} policy's sha256 is {digest[:12]}..., the manifest says {f.sha256[:12]}...",
-                    file=path,
-                    fix="the file changed after export; re-export the run with `bfc export RUN`",
-                )
+        for fmt in self.policy:
+            self.verify_file(bundle, fmt)
 
     # -- derived arrays ---------------------------------------------------------------------------------------
     def array(self, name: str) -> np.ndarray:

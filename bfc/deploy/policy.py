@@ -13,7 +13,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from bfc.deploy.manifest import Manifest, sha256_file
+from bfc.deploy.manifest import Manifest
 from bfc.errors import BfcError
 
 __all__ = ["OnnxPolicy", "Policy", "TorchScriptPolicy", "load_policy"]
@@ -111,16 +111,7 @@ def load_policy(bundle: str | Path, runtime: str = "onnx", manifest: Manifest | 
             file=bundle,
             fix=f"re-export with --format {runtime} or pick another runtime",
         )
-    path = bundle / entry.file
-    if not path.is_file():
-        raise BfcError(f"the bundle's {runtime} policy is missing", file=path, fix="re-export the run")
-    digest = sha256_file(path)
-    if digest != entry.sha256:
-        raise BfcError(
-            f"the {runtime} policy's sha256 is {digest[:12]}..., the manifest says {entry.sha256[:12]}...",
-            file=path,
-            fix="the file changed after export; re-export the run with `bfc export RUN`",
-        )
+    path = manifest.verify_file(bundle, runtime)
     obs_dim, action_dim = manifest.obs.size, len(manifest.joints)
     if runtime == "onnx":
         return OnnxPolicy(path, obs_dim, action_dim, entry.input_name)
