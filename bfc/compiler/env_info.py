@@ -77,6 +77,12 @@ def make_gym_env(env_spec: EnvSpec, **overrides: Any) -> Any:  # noqa: ANN401 - 
 
     if env_spec.id not in gym.registry:
         raise _unknown_env_error(env_spec.id, list(gym.registry))
+    if env_spec.backend is not None:
+        raise BfcSpecError(
+            f"{env_spec.id!r} is a Gymnasium env with its own physics, so backend: {env_spec.backend} does not apply",
+            field="env.backend",
+            fix="remove env.backend (only bfc's batched Go1 envs offer mujoco and warp)",
+        )
     kwargs = {**env_spec.kwargs, **overrides}
     try:
         return gym.make(env_spec.id, **kwargs)
@@ -114,7 +120,9 @@ def probe_env(env_spec: EnvSpec) -> EnvInfo:
     from bfc.envs.registry import batched_env_ids, make_batched_env
 
     if env_spec.id in batched_env_ids():
-        env = make_batched_env(env_spec, num_envs=1)
+        # The layout does not depend on the physics backend; probing on the CPU one skips warp's kernel compile.
+        overrides = {"backend": "mujoco"} if env_spec.backend is not None else {}
+        env = make_batched_env(env_spec, num_envs=1, **overrides)
         try:
             return env.bfc_env_info()
         finally:

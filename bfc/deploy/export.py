@@ -183,6 +183,8 @@ def _go1_layout(resolved: Any) -> dict[str, Any]:  # noqa: ANN401 - a ResolvedSp
 
     factory = resolve_entry_point(registered[resolved.env.id])
     extra = {"eval_mode": True} if "eval_mode" in inspect.signature(factory).parameters else {}
+    if resolved.env.backend is not None:
+        extra["backend"] = "mujoco"  # the layout is the same on every physics backend
     env = make_batched_env(resolved.env, num_envs=1, **extra)
     try:
         n = int(env.num_actions)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import inspect
 from collections.abc import Callable
 from typing import Any
 
@@ -63,6 +64,15 @@ def make_batched_env(env_spec: EnvSpec, num_envs: int | None = None, device: str
         )
     factory = resolve_entry_point(_BATCHED[env_spec.id])
     kwargs = {**env_spec.kwargs, **overrides}
+    if env_spec.backend is not None:
+        params = inspect.signature(factory).parameters.values()
+        if not any(p.name == "backend" or p.kind is inspect.Parameter.VAR_KEYWORD for p in params):
+            raise BfcSpecError(
+                f"env {env_spec.id!r} has a single physics backend, so backend: {env_spec.backend} does not apply",
+                field="env.backend",
+                fix="remove env.backend (only the Go1 envs offer mujoco and warp)",
+            )
+        kwargs.setdefault("backend", env_spec.backend)  # an override (probing on the CPU backend) wins
     try:
         return factory(num_envs=num_envs or env_spec.num_envs, device=device, **kwargs)
     except TypeError as e:

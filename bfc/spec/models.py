@@ -35,6 +35,14 @@ class EnvSpec(_Model):
     id: str = Field(description="A Gymnasium id (HalfCheetah-v5, CartPole-v1, ...) or a bfc env (bfc/...).")
     kwargs: dict[str, Any] = Field(default_factory=dict, description="Keyword arguments for the env constructor.")
     num_envs: int = Field(default=1, ge=1, description="Number of parallel envs for vector and batched envs.")
+    backend: Literal["mujoco", "warp"] | None = Field(
+        default=None,
+        exclude_if=lambda value: value is None,  # absent from dumps when unset: older locks keep their hashes
+        description=(
+            "Physics backend of a batched bfc env that offers several (the Go1 envs): mujoco (CPU threads, the "
+            "default) or warp (mujoco-warp on the trainer's device, GPU or CPU; needs bfc[gpu])."
+        ),
+    )
     dt: float | None = Field(
         default=None,
         gt=0,

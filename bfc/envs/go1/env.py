@@ -45,10 +45,11 @@ import torch
 from bfc.compiler.env_info import EnvInfo, JointSlot
 from bfc.envs.batched import BatchedStep
 from bfc.envs.go1.model import DEFAULT_POSE, JOINT_NAMES, NUM_JOINTS, SCENE_PATH
-from bfc.envs.go1.physics import MujocoCpuBackend, PhysicsBackend, PhysicsParams
+from bfc.envs.go1.physics import PhysicsBackend, PhysicsParams, resolve_backend
 from bfc.envs.go1.randomization import DomainRandConfig, nominal_params, sample_params
 from bfc.envs.go1.rotations import quat_rotate_inverse, roll_pitch
 from bfc.envs.go1.tasks import Go1State, Task, angle_task, jump_task, velocity_task
+from bfc.errors import BfcSpecError
 
 __all__ = [
     "OBS_NAMES",
@@ -101,7 +102,8 @@ class Go1Env:
 
     Args:
         num_envs: Number of envs ``N``.
-        device: Torch device of every tensor in and out (physics runs on the CPU backend regardless).
+        device: Torch device of every tensor in and out (the ``mujoco`` backend simulates on the CPU regardless;
+            ``warp`` simulates on this device).
         task: Commands and reward terms (the subclasses pass theirs).
         domain_rand: Randomise physics, initial joints, pushes and observation noise (training); ``False``
             is the evaluation setting. Default: ``not eval_mode``.
@@ -113,9 +115,11 @@ class Go1Env:
         clip_actions: Actions are clipped to ``[-clip_actions, clip_actions]`` (legged_gym: 100).
         episode_length_s: Time-out (s).
         dr_config: Randomisation ranges.
-        backend: A physics backend for ``N`` envs (default: :class:`MujocoCpuBackend`).
-        nthread: Threads of the default backend.
-        pd_in_physics: PD law inside MuJoCo (default) or in NumPy between substeps (default backend only).
+        backend: ``"mujoco"`` (default: :class:`~bfc.envs.go1.physics.MujocoCpuBackend`, C threads on the
+            CPU), ``"warp"`` (:class:`~bfc.envs.go1.physics_warp.WarpBackend`, mujoco-warp on ``device``), or a
+            :class:`~bfc.envs.go1.physics.PhysicsBackend` for ``N`` envs.
+        nthread: Threads of the ``mujoco`` backend.
+        pd_in_physics: PD law inside MuJoCo (default) or in NumPy between substeps (``mujoco`` backend only).
     """
 
     num_obs = 45
@@ -138,7 +142,7 @@ class Go1Env:
         clip_actions: float = 100.0,
         episode_length_s: float = 20.0,
         dr_config: DomainRandConfig | None = None,
-        backend: PhysicsBackend | None = None,
+        backend: str | PhysicsBackend = "mujoco",
         nthread: int | None = None,
         pd_in_physics: bool = True,
     ) -> None:
@@ -151,7 +155,17 @@ class Go1Env:
         self.kp, self.kd = float(kp), float(kd)
         self.clip_actions = float(clip_actions)
         self.dr = dr_config or DomainRandConfig()
-        self.physics = backend or MujocoCpuBackend(num_envs, nthread=nthread, pd_in_physics=pd_in_physics, kp=kp, kd=kd)
+        if backend == "warp" and not pd_in_physics:
+            raise BfcSpecError(
+                "pd_in_physics: false (the NumPy PD reference path) exists on the mujoco backend only",
+                field="env.kwargs.pd_in_physics",
+                fix="drop pd_in_physics, or use backend: mujoco",
+            )
+        self.physics = resolve_backend(
+            backend, num_envs, self.device, kp=kp, kd=kd, nthread=nthread, pd_in_physics=pd_in_physics
+        )
+        self._physics_device = self.physics.qpos.device
+        self._physics_dtype = self.physics.qpos.dtype
         self.dt = self.decimation * self.physics.physics_dt
         self.max_episode_length = math.ceil(episode_length_s / self.dt - 1e-9)
         self.obs_names = obs_names(self.task.command_names)
@@ -197,11 +211,18 @@ class Go1Env:
 
     # -- state ------------------------------------------------------------------------------------------------
     def _state(self, ids: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Copies of the physics state on the env's device (a backend's state may be a live view).
+
+        Shapes: ``[n, 19]``, ``[n, 18]``.
+        """
         qpos, qvel = self.physics.qpos, self.physics.qvel
         if ids is not None:
-            rows = ids.cpu()
+            rows = ids.to(self._physics_device)
             qpos, qvel = qpos[rows], qvel[rows]
-        return qpos.to(self.device, torch.float32), qvel.to(self.device, torch.float32)
+        return (
+            qpos.to(self.device, torch.float32, copy=True),
+            qvel.to(self.device, torch.float32, copy=True),
+        )
 
     def _observe(self, ids: torch.Tensor | None = None) -> torch.Tensor:
         """Observations of envs ``ids`` (all when ``None``), noise included when on. Shape: ``[n, 45]``."""
@@ -246,11 +267,12 @@ class Go1Env:
         self.physics.set_params(ids, params)
         for f in dataclasses.fields(PhysicsParams):
             getattr(self.params, f.name)[ids] = getattr(params, f.name)
-        qpos = torch.zeros(n, self.physics.nq, dtype=torch.float64)
+        phys = {"dtype": self._physics_dtype, "device": self._physics_device}
+        qpos = torch.zeros(n, self.physics.nq, **phys)
         qpos[:, 2] = INIT_HEIGHT
         qpos[:, 3] = 1.0
-        qpos[:, 7:] = joints.double().cpu()
-        self.physics.reset(ids, qpos, torch.zeros(n, self.physics.nv, dtype=torch.float64))
+        qpos[:, 7:] = joints.to(**phys)
+        self.physics.reset(ids, qpos, torch.zeros(n, self.physics.nv, **phys))
         self.commands[ids] = self.task.sample_commands(n, self.generator, dev)
         self.actions[ids] = 0.0
         self.last_joint_vel[ids] = 0.0
@@ -279,7 +301,7 @@ class Go1Env:
         dev = self.device
         actions = torch.clamp(actions.to(dev, torch.float32), -self.clip_actions, self.clip_actions)
         q_target = self.default_joint_pos + self.action_scale * actions
-        phys = self.physics.step(q_target.double(), self.decimation)
+        phys = self.physics.step(q_target.to(self._physics_device, self._physics_dtype), self.decimation)
         self.episode_length_buf += 1
 
         qpos, qvel = self._state()
@@ -294,7 +316,7 @@ class Go1Env:
         self.feet_air_time *= ~contact_filt
         self.last_feet_contact = feet_contact
 
-        work = phys.joint_torque * (phys.joint_pos[1:] - phys.joint_pos[:-1])  # [S, N, 12], float64
+        work = phys.joint_torque * (phys.joint_pos[1:] - phys.joint_pos[:-1])  # [S, N, 12], the backend's dtype
         energy = work.sum(dim=(0, 2)).to(dev, torch.float32)
         energy_abs = work.abs().sum(dim=(0, 2)).to(dev, torch.float32)
 
@@ -349,10 +371,10 @@ class Go1Env:
         n = int(ids.numel())
         if n == 0:
             return
-        rows = ids.cpu()
+        rows = ids.to(self._physics_device)
         qvel = self.physics.qvel[rows].clone()
         kick = (2.0 * torch.rand(n, 2, generator=self.generator, device=self.device) - 1.0) * self.dr.push_velocity
-        qvel[:, 0:2] = kick.double().cpu()
+        qvel[:, 0:2] = kick.to(self._physics_device, self._physics_dtype)
         self.physics.set_qvel(ids, qvel)
 
     # -- bfc ---------------------------------------------------------------------------------------------------

@@ -40,8 +40,9 @@ import torch
 from mujoco import rollout
 
 from bfc.envs.go1.model import CONTACT_GEOMS, NUM_JOINTS, TORQUE_LIMITS, build_model
+from bfc.errors import BfcSpecError
 
-__all__ = ["MujocoCpuBackend", "PhysicsBackend", "PhysicsParams", "PhysicsStep"]
+__all__ = ["ModelLayout", "MujocoCpuBackend", "PhysicsBackend", "PhysicsParams", "PhysicsStep", "resolve_backend"]
 
 _FULLPHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -75,6 +76,62 @@ class PhysicsStep:
     contacts: torch.Tensor
     """Floor contact of the trunk and the four feet (:data:`~bfc.envs.go1.model.CONTACT_GEOMS` order) at the
     start of each substep. Shape: ``[S, N, 5]``, bool."""
+
+
+@dataclass(frozen=True)
+class ModelLayout:
+    """Where a backend finds what it reads and writes in the compiled Go1 model (shared by every backend)."""
+
+    contact_cols: np.ndarray
+    """Sensor-data columns of the floor contact sensors, :data:`~bfc.envs.go1.model.CONTACT_GEOMS` order. ``[5]``."""
+    torque_cols: np.ndarray
+    """Sensor-data columns of the actuator torque sensors, joint order. ``[12]``."""
+    friction_geoms: np.ndarray
+    """Geoms that collide (their sliding friction is randomised). ``[G]``."""
+    trunk: int
+    """Body id of the trunk."""
+    trunk_mass: float
+    """The trunk's nominal mass (kg)."""
+    trunk_com: np.ndarray
+    """The trunk's nominal centre of mass in its frame (m). ``[3]``."""
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> ModelLayout:
+        """Read the layout of a model compiled by :func:`~bfc.envs.go1.model.build_model`."""
+        trunk = model.body("trunk").id
+        return cls(
+            contact_cols=np.array([model.sensor(f"{g}_floor_contact").adr[0] for g in CONTACT_GEOMS]),
+            torque_cols=np.array([model.sensor(f"{model.actuator(a).name}_torque").adr[0] for a in range(model.nu)]),
+            friction_geoms=np.array(
+                [g for g in range(model.ngeom) if model.geom_contype[g] or model.geom_conaffinity[g]]
+            ),
+            trunk=trunk,
+            trunk_mass=float(model.body_mass[trunk]),
+            trunk_com=model.body_ipos[trunk].copy(),
+        )
+
+
+def resolve_backend(
+    backend: str | PhysicsBackend, num_envs: int, device: torch.device, *, kp: float, kd: float, **cpu_options: object
+) -> PhysicsBackend:
+    """The physics backend a Go1 env asked for by name (``"mujoco"`` or ``"warp"``), or the instance it was given.
+
+    Raises:
+        BfcSpecError: Unknown name, or ``warp`` without mujoco-warp installed.
+    """
+    if not isinstance(backend, str):
+        return backend
+    if backend == "mujoco":
+        return MujocoCpuBackend(num_envs, kp=kp, kd=kd, **cpu_options)  # type: ignore[arg-type]
+    if backend == "warp":
+        from bfc.envs.go1.physics_warp import WarpBackend
+
+        return WarpBackend(num_envs, device=device, kp=kp, kd=kd)
+    raise BfcSpecError(
+        f"unknown physics backend {backend!r}",
+        field="env.backend",
+        fix="use mujoco (CPU, default) or warp (mujoco-warp on the env's device)",
+    )
 
 
 @runtime_checkable
@@ -174,14 +231,10 @@ class MujocoCpuBackend:
         self._joint_q = slice(1 + 7, 1 + 7 + NUM_JOINTS)
         self._joint_qd = slice(1 + self.nq + 6, 1 + self.nq + 6 + NUM_JOINTS)
 
-        self._contact_cols = np.array([base.sensor(f"{g}_floor_contact").adr[0] for g in CONTACT_GEOMS])
-        self._torque_cols = np.array([base.sensor(f"{base.actuator(a).name}_torque").adr[0] for a in range(base.nu)])
-        self._friction_geoms = np.array(
-            [g for g in range(base.ngeom) if base.geom_contype[g] or base.geom_conaffinity[g]]
-        )
-        self._trunk = base.body("trunk").id
-        self._trunk_mass = float(base.body_mass[self._trunk])
-        self._trunk_com = base.body_ipos[self._trunk].copy()
+        layout = ModelLayout.of(base)
+        self._contact_cols, self._torque_cols = layout.contact_cols, layout.torque_cols
+        self._friction_geoms = layout.friction_geoms
+        self._trunk, self._trunk_mass, self._trunk_com = layout.trunk, layout.trunk_mass, layout.trunk_com
         self._limits = TORQUE_LIMITS.copy()
         # NumPy copies of the gains, used by the NumPy PD path (the actuator path reads them from the models).
         self._kp = np.full((num_envs, NUM_JOINTS), kp)
