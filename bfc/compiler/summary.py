@@ -80,7 +80,8 @@ def render_summary(resolved: ResolvedSpec, lock_path: str | None = None) -> Grou
     """Render the resolved spec: env, dt, and per barrier its entries, bounds, parameters and checks."""
     head = Text.assemble(
         ("env ", "bold"),
-        f"{resolved.env.id}  obs_dim={resolved.obs_dim}  dt={resolved.dt:g}s ({resolved.dt_source})  ",
+        f"{resolved.env.id}  obs_dim={resolved.obs_dim}  dt={resolved.dt:g}s ({resolved.dt_source})  "
+        + (f"physics={resolved.env.backend}  " if resolved.env.backend else ""),
         ("robot ", "bold"),
         f"{_robot_text(resolved.robot)}  scale_by_dt={resolved.scale_by_dt}",
     )

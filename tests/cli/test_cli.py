@@ -470,3 +470,14 @@ def test_inspect_bounds_malformed_urdf(runner: CliRunner, tmp_path: Path, user_e
 
 def test_inspect_bounds_unknown_env(runner: CliRunner, user_error: UserError) -> None:
     assert "NoSuchEnv-v0" in user_error(invoke(runner, "inspect", "bounds", "NoSuchEnv-v0"))
+
+
+@pytest.mark.parametrize(
+    "env_line", ["env: {id: CartPole-v1, backend: warp}", "env: {id: bfc/PointMass, backend: warp}"]
+)
+def test_physics_backend_on_an_env_without_one_is_a_user_error(
+    runner: CliRunner, tmp_path: Path, user_error: UserError, env_line: str
+) -> None:
+    text = CARTPOLE_SPEC.replace("env: CartPole-v1", env_line)
+    message = user_error(compile_text(runner, tmp_path, text)[0])
+    assert "env.backend" in message and "spec.yaml" in message
