@@ -71,7 +71,7 @@ def read_lock(path: Path) -> ResolvedSpec:
         raise BfcError(
             f"cannot read the lock file ({reason})", file=path, fix="re-create it with `bfc compile SPEC`"
         ) from e
-    if data.get("hash") != resolved.content_hash():
+    if data.get("hash") not in resolved.accepted_hashes():
         raise BfcError(
             "the lock file's hash does not match its content (it was edited)",
             file=path,

@@ -88,9 +88,25 @@ class ResolvedSpec(_Model):
     def content_hash(self) -> str:
         """SHA-256 of the resolved content (canonical JSON), independent of bfc version and file location."""
         payload = self.model_dump(mode="json", exclude={"bfc_version", "spec_file"})
-        text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()
+        return _sha256(payload)
+
+    def accepted_hashes(self) -> set[str]:
+        """Hashes a lock of this content may carry: :meth:`content_hash`, and the one bfc wrote before the
+        provenance fields ``lower_from`` / ``upper_from`` existed, when both are unset (locks of old runs)."""
+        payload = self.model_dump(mode="json", exclude={"bfc_version", "spec_file"})
+        hashes = {_sha256(payload)}
+        entries = [entry["provenance"] for barrier in payload["barriers"] for entry in barrier["entries"]]
+        if all(p.get("lower_from") is None and p.get("upper_from") is None for p in entries):
+            for provenance in entries:
+                provenance.pop("lower_from", None)
+                provenance.pop("upper_from", None)
+            hashes.add(_sha256(payload))
+        return hashes
 
     def lock(self) -> dict[str, Any]:
         """The lock file's content: the resolved spec plus its hash."""
         return {"hash": self.content_hash(), "resolved": self.model_dump(mode="json", by_alias=True)}
+
+
+def _sha256(payload: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, separators=(",", ":")).encode()).hexdigest()

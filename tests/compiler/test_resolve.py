@@ -183,6 +183,26 @@ def test_lock_round_trip_and_tamper_detection(tmp_path):
     assert default_lock_path(Path("specs/a/b.yaml")) == Path("specs/a/b.lock.json")
 
 
+def test_locks_written_before_the_provenance_sources_still_verify(tmp_path):
+    """Locks of runs from before ``lower_from``/``upper_from`` existed carry the hash of a dump without them."""
+    import hashlib
+    import json
+
+    compiled = compile_spec(SPECS / "cartpole/quadratic.yaml")
+    lock = compiled.resolved.lock()
+    for barrier in lock["resolved"]["barriers"]:
+        for entry in barrier["entries"]:
+            del entry["provenance"]["lower_from"], entry["provenance"]["upper_from"]
+    payload = {k: v for k, v in lock["resolved"].items() if k not in {"bfc_version", "spec_file"}}
+    lock["hash"] = hashlib.sha256(json.dumps(payload, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    path = tmp_path / "old.lock.json"
+    path.write_text(json.dumps(lock))
+    assert read_lock(path) == compiled.resolved
+    path.write_text(json.dumps(lock).replace("0.2095", "0.3"))
+    with pytest.raises(BfcError, match="hash does not match"):
+        read_lock(path)
+
+
 def test_hash_depends_on_content_not_on_location(tmp_path):
     text = (SPECS / "cartpole/quadratic.yaml").read_text()
     (tmp_path / "a").mkdir()
