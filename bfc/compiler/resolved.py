@@ -91,8 +91,11 @@ class ResolvedSpec(_Model):
         return _sha256(payload)
 
     def accepted_hashes(self) -> set[str]:
-        """Hashes a lock of this content may carry: :meth:`content_hash`, and the one bfc wrote before the
-        provenance fields ``lower_from`` / ``upper_from`` existed, when both are unset (locks of old runs)."""
+        """Hashes a lock of this content may carry.
+
+        :meth:`content_hash`, and, when no entry has ``lower_from`` / ``upper_from`` set, the hash bfc wrote
+        before those provenance fields existed (the locks of older runs).
+        """
         payload = self.model_dump(mode="json", exclude={"bfc_version", "spec_file"})
         hashes = {_sha256(payload)}
         entries = [entry["provenance"] for barrier in payload["barriers"] for entry in barrier["entries"]]
