@@ -124,11 +124,39 @@ def train_command(
     timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget in env steps.")] = None,
     out: Annotated[Path | None, typer.Option("--out", help="Run directory (default: runs/<identity>).")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out from its checkpoint.")] = False,
+    gpus: Annotated[
+        int, typer.Option("--gpus", min=1, help="rsl-rl ranks (torchrun; one GPU each, or CPU processes with gloo).")
+    ] = 1,
+    backend: Annotated[
+        str | None,
+        typer.Option("--backend", help="Physics backend of a Go1 env: mujoco (CPU) or warp (on --device)."),
+    ] = None,
+    device: Annotated[
+        str | None, typer.Option("--device", help="Torch device of the policy: cpu, cuda, cuda:1 (default: spec's).")
+    ] = None,
 ) -> None:
     """Train SPEC's trainer on SPEC's env into a run directory (metrics, checkpoints, final policy)."""
+    from bfc.train.distributed import LaunchFailedError, reports_run
     from bfc.train.run import train
 
-    run = train(spec, shaping=shaping, variant=variant, seed=seed, timesteps=timesteps, out=out, resume=resume)
+    try:
+        run = train(
+            spec,
+            shaping=shaping,
+            variant=variant,
+            seed=seed,
+            timesteps=timesteps,
+            out=out,
+            resume=resume,
+            gpus=gpus,
+            backend=backend,
+            device=device,
+        )
+    except LaunchFailedError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(code=e.returncode) from None
+    if not reports_run():
+        return  # one summary line per run, not one per rank
     info = run.read_info()
     typer.echo(f"{run.root}: {info['status']}, {info['timesteps_done']} steps, {info.get('wall_time_s', 0):.0f} s")
 

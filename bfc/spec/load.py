@@ -12,7 +12,7 @@ from pydantic import ValidationError
 from bfc.errors import BfcSpecError
 from bfc.spec.models import Spec
 
-__all__ = ["LoadedSpec", "load_spec", "override_env", "parse_spec", "validation_error_to_spec_error"]
+__all__ = ["LoadedSpec", "load_spec", "override_section", "parse_spec", "validation_error_to_spec_error"]
 
 _TYPE_FIX = "give a value of the expected type"
 _DISCRIMINATOR_TAGS = {"quadratic", "exponential", "custom"}
@@ -82,8 +82,8 @@ def load_spec(path: str | Path) -> LoadedSpec:
     return LoadedSpec(spec=parse_spec(raw, file=path), path=path.resolve(), text=text)
 
 
-def override_env(loaded: LoadedSpec, **fields: Any) -> LoadedSpec:  # noqa: ANN401 - YAML values
-    """The spec with fields of its ``env`` section replaced (``--backend warp`` on the command line).
+def override_section(loaded: LoadedSpec, section: str, **fields: Any) -> LoadedSpec:  # noqa: ANN401 - YAML values
+    """The spec with fields of one section (``env``, ``trainer``) replaced, as ``bfc train --backend warp`` does.
 
     The returned text is the new YAML (with a comment saying what changed), so a run directory's copy of the
     spec, its lock and its hash all say what actually ran.
@@ -92,13 +92,15 @@ def override_env(loaded: LoadedSpec, **fields: Any) -> LoadedSpec:  # noqa: ANN4
         >>> barrier = {"name": "x", "type": "quadratic", "indices": [0], "bounds": [[-1, 1]], "delta": {"a": 1}}
         >>> raw = {"env": "bfc/PointMass", "barriers": [barrier]}
         >>> loaded = LoadedSpec(spec=parse_spec(raw), path=None, text=yaml.safe_dump(raw))
-        >>> override_env(loaded, backend="warp").spec.env.backend
+        >>> override_section(loaded, "env", backend="warp").spec.env.backend
         'warp'
     """
     raw = yaml.safe_load(loaded.text)
-    env = raw.get("env")
-    raw["env"] = ({"id": env} if isinstance(env, str) else dict(env or {})) | fields
-    changed = ", ".join(f"env.{k}={v}" for k, v in fields.items())
+    current = raw.get(section)
+    if section == "env" and isinstance(current, str):
+        current = {"id": current}  # the `env: CartPole-v1` shorthand
+    raw[section] = dict(current or {}) | fields
+    changed = ", ".join(f"{section}.{k}={v}" for k, v in fields.items())
     text = f"# {loaded.path.name if loaded.path else 'spec'} with {changed} (command line)\n" + yaml.safe_dump(
         raw, sort_keys=False
     )

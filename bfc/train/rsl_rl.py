@@ -2,7 +2,9 @@
 
 rsl-rl's own runner trains; bfc adds what it lacks (STYLE.md): checkpoints written atomically and
 loaded with ``torch.load(weights_only=True)``, the config handed over as a deep copy (the runner
-consumes it), and every finished episode's barrier terms in ``episodes.jsonl``.
+consumes it), and every finished episode's barrier terms in ``episodes.jsonl``. Under torchrun
+(``bfc train --gpus K``) it runs as one of K ranks of rsl-rl's own multi-GPU training, with a gloo
+backend added for CPU ranks (:mod:`bfc.train.distributed`).
 """
 
 from __future__ import annotations
@@ -10,12 +12,15 @@ from __future__ import annotations
 import copy
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from bfc import __version__
 from bfc.compiler.compile import CompiledSpec
+from bfc.train import distributed
 from bfc.train.config import TrainerSpec
+from bfc.train.distributed import World
 from bfc.train.rundir import RunDir
 
 __all__ = ["DEFAULT_RSL_RL_CFG", "rsl_rl_config", "train_rsl_rl"]
@@ -82,43 +87,122 @@ def _save_checkpoint(runner: Any, path: Path, extra: dict[str, Any]) -> None:  #
 def train_rsl_rl(
     compiled: CompiledSpec, trainer: TrainerSpec, run: RunDir, shaping: bool, seed: int, timesteps: int
 ) -> Path:
-    """Train (or resume) rsl-rl PPO into ``run``; return the final checkpoint's path."""
+    """Train (or resume) rsl-rl PPO into ``run``; return the final checkpoint's path.
+
+    Under torchrun (``bfc train --gpus K``, see :mod:`bfc.train.distributed`) this is one of K ranks, each with
+    ``trainer.num_envs // K`` envs, seeded with ``seed + rank`` (Isaac Lab's convention: different data per
+    rank, one policy kept in sync by rsl-rl's own broadcast and all-reduces). ``timesteps`` and the checkpoint
+    steps count the envs of every rank, so a budget means the same with or without ``--gpus``. Only rank 0
+    writes into ``run``; the other ranks' finished episodes reach its ``episodes.jsonl`` (tagged ``rank``)
+    at every checkpoint, gathered where all ranks meet anyway: after each ``learn()`` chunk.
+    """
     import torch
     from rsl_rl.runners import OnPolicyRunner
 
     from bfc.inject.factory import make_rsl_rl_env
 
-    torch.manual_seed(seed)
-    if trainer.device == "cpu":
+    world = World.from_env()
+    num_envs = distributed.envs_per_rank(trainer.num_envs, world.size, compiled.loaded.path)
+    device = distributed.rank_device(trainer.device, world)
+    if world.distributed:
+        distributed.exit_with_launcher()
+    torch.manual_seed(seed + world.rank)
+    if device == "cpu":
         torch.set_num_threads(1)  # runs share the cores with each other and with the physics threads
     cfg = rsl_rl_config(trainer)
-    steps_per_iteration = trainer.num_envs * cfg["num_steps_per_env"]
+    steps_per_iteration = trainer.num_envs * cfg["num_steps_per_env"]  # all ranks' envs together
     iterations = max(1, -(-timesteps // steps_per_iteration))
     every = max(1, trainer.checkpoint_every // steps_per_iteration)
+    pending: list[dict[str, Any]] = []  # a rank's finished episodes since the last gather
 
     def sink(rows: list[dict[str, Any]]) -> None:
         now = time.time()
-        run.append_episodes([row | {"wall_time": now} for row in rows])
+        rows = [row | {"wall_time": now} for row in rows]
+        if world.distributed:
+            pending.extend(rows)  # no collective here: it runs inside the rollout, at different steps per rank
+        else:
+            run.append_episodes(rows)
+
+    def gather_episodes() -> None:
+        """Every rank's pending rows into rank 0's episodes.jsonl (a collective: all ranks call it together)."""
+        if not world.distributed:
+            return
+        # The ranks step in lockstep with equal env counts, so a rank's own step count times K is the global one.
+        rows = [row | {"timesteps": row["timesteps"] * world.size, "rank": world.rank} for row in pending]
+        pending.clear()
+        gathered = distributed.gather_to_main(rows, world)
+        if gathered is not None:
+            run.append_episodes(
+                sorted((r for ranks in gathered for r in ranks), key=lambda r: (r["timesteps"], r["rank"]))
+            )
 
     class Runner(OnPolicyRunner):
-        """rsl-rl's runner, minus its own checkpoint files (torch.save straight to the final path)."""
+        """rsl-rl's runner, minus its own checkpoint files, and with a CPU (gloo) path for multi-process runs."""
 
         def save(self, path: str, infos: dict | None = None) -> None:
             """Do nothing: bfc writes checkpoints itself, atomically, into checkpoints/."""
 
-    env = make_rsl_rl_env(compiled, shaping=shaping, num_envs=trainer.num_envs, device=trainer.device)
+        def _configure_multi_gpu(self) -> None:
+            """rsl-rl's own on CUDA (NCCL); on the CPU the same fields, with gloo (rsl-rl hard-codes NCCL)."""
+            if not world.distributed or str(self.device).startswith("cuda"):
+                super()._configure_multi_gpu()
+                return
+            self.gpu_world_size, self.is_distributed = world.size, True
+            self.gpu_local_rank, self.gpu_global_rank = world.local_rank, world.rank
+            # PPO reads the ranks from here: it all-reduces gradients and KL, rank 0 broadcasts the learning rate.
+            self.cfg["multi_gpu"] = {
+                "global_rank": world.rank,
+                "local_rank": world.local_rank,
+                "world_size": world.size,
+            }
+            distributed.init_cpu_process_group(world)
+
+    env = make_rsl_rl_env(compiled, shaping=shaping, num_envs=num_envs, device=device)
+    if world.distributed:
+        # Every rank's env starts from its own seed (the envs seed their generator with 0 when built).
+        env.env.reset(seed=seed + world.rank)
+        env.reset()
     env.episode_sink = sink
-    runner = Runner(env, copy.deepcopy(cfg), log_dir=str(run.tensorboard), device=trainer.device)
+    log_dir = str(run.tensorboard) if world.is_main else None  # rsl-rl logs from rank 0 only, too
+    try:
+        runner = Runner(env, copy.deepcopy(cfg), log_dir=log_dir, device=device)  # joins the other ranks
+        return _learn(
+            runner, env, compiled, run, world, device, iterations, every, steps_per_iteration, gather_episodes
+        )
+    finally:
+        distributed.shutdown()
+
+
+def _learn(
+    runner: Any,  # noqa: ANN401 - OnPolicyRunner
+    env: Any,  # noqa: ANN401 - RslRlVecEnv
+    compiled: CompiledSpec,
+    run: RunDir,
+    world: World,
+    device: str,
+    iterations: int,
+    every: int,
+    steps_per_iteration: int,
+    gather_episodes: Callable[[], None],
+) -> Path:
+    """The checkpointed learn loop of :func:`train_rsl_rl` (every rank runs it; rank 0 writes)."""
+    import torch
+
+    devices = distributed.gather_to_main(device, world)
+    if world.is_main:
+        run.update_info(world_size=world.size, envs_per_rank=env.num_envs, devices=devices)
     extra = {"bfc_version": __version__, "spec_hash": compiled.resolved.content_hash()}
     done = 0  # completed iterations; rsl-rl leaves current_learning_iteration at the last index, not the count
-    latest = run.latest_checkpoint()
+    # Rank 0 picks the checkpoint and every rank loads that same file (learn() broadcasts rank 0's weights too).
+    latest = distributed.broadcast_from_main(run.latest_checkpoint() if world.is_main else None, world)
     if latest is not None:
         step, path = latest
-        state = torch.load(path, weights_only=True, map_location=trainer.device)
+        state = torch.load(path, weights_only=True, map_location=device)
         runner.alg.load(state, None, True)
         done = int(state["iterations_done"])
-        env.total_steps = step
-        run.truncate_episodes(step)
+        env.total_steps = step // world.size  # the env counts its own rank's steps
+        if world.is_main:
+            run.truncate_episodes(step)
     accounted = time.time()
     while done < iterations:
         chunk = min(every, iterations - done)
@@ -126,15 +210,23 @@ def train_rsl_rl(
         runner.learn(chunk, init_at_random_ep_len=done == 0)
         done += chunk
         step = done * steps_per_iteration
-        state = extra | {"timesteps": step, "iterations_done": done}
-        _save_checkpoint(runner, run.checkpoint_path(step, suffix=".pt"), state)
-        run.prune_checkpoints(keep=2)
-        run.write_csv()
-        run.update_info(timesteps_done=step, status="running")
-        run.add_wall_time(time.time() - accounted)
+        gather_episodes()  # before the checkpoint, so a resume from it keeps exactly the rows up to it
+        if world.is_main:
+            state = extra | {"timesteps": step, "iterations_done": done}
+            _save_checkpoint(runner, run.checkpoint_path(step, suffix=".pt"), state)
+            run.prune_checkpoints(keep=2)
+            run.write_csv()
+            run.update_info(timesteps_done=step, status="running")
+            run.add_wall_time(time.time() - accounted)
         accounted = time.time()
+    if world.distributed:
+        # Each rank hashes its own live model: equal digests prove the all-reduces kept the ranks in sync.
+        digests = distributed.gather_to_main(distributed.model_digest(runner.alg.save()), world)
+        if world.is_main:
+            run.update_info(rank_model_digests=digests, ranks_in_sync=len(set(digests or [])) == 1)
     final = run.root / "final" / "model.pt"
-    _save_checkpoint(runner, final, extra | {"timesteps": done * steps_per_iteration, "iterations_done": done})
-    run.write_csv()
-    run.add_wall_time(time.time() - accounted)
+    if world.is_main:
+        _save_checkpoint(runner, final, extra | {"timesteps": done * steps_per_iteration, "iterations_done": done})
+        run.write_csv()
+        run.add_wall_time(time.time() - accounted)
     return final

@@ -10,8 +10,9 @@ from bfc import __version__
 from bfc.compiler.compile import compile_spec
 from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
-from bfc.spec.load import load_spec
+from bfc.spec.load import load_spec, override_section
 from bfc.train.config import parse_trainer
+from bfc.train.distributed import LaunchFailedError, World, check_world, in_worker, launch
 from bfc.train.rundir import RunDir, atomic_write_text, package_versions
 from bfc.train.variants import Variant, make_variant
 
@@ -33,6 +34,9 @@ def train(
     timesteps: int | None = None,
     out: str | Path | None = None,
     resume: bool = False,
+    gpus: int = 1,
+    backend: str | None = None,
+    device: str | None = None,
 ) -> RunDir:
     """Train the spec's trainer on the spec's env, shaped or vanilla, into a run directory.
 
@@ -44,33 +48,65 @@ def train(
         timesteps: Budget (default: the trainer section's).
         out: Run directory (default: ``runs/<identity>``).
         resume: Continue the run in ``out`` from its last checkpoint.
+        gpus: Ranks of an rsl-rl training (:mod:`bfc.train.distributed`): above 1, outside a torchrun worker,
+            this re-launches ``bfc train`` under torchrun on that many ranks and waits; inside a worker, the
+            ranks come from torchrun (``WORLD_SIZE``) and only rank 0 writes the run directory.
+        backend: Physics backend (``env.backend``: ``mujoco`` or ``warp``), replacing the spec's.
+        device: Torch device of the policy (``trainer.device``: ``cpu``, ``cuda``, ``cuda:1``), replacing the
+            spec's; with ``backend: warp`` the physics runs there too. Both overrides are written into the run
+            directory's copy of the spec and into its lock.
 
     Returns:
         The run directory.
 
     Raises:
-        BfcError: Bad spec or trainer section, or ``out`` holds another run and ``resume`` is not set.
+        BfcError: Bad spec or trainer section, ``out`` holds another run and ``resume`` is not set, or ``gpus``
+            does not fit the trainer (SB3, ``num_envs`` not divisible).
+        LaunchFailedError: The torchrun re-launch exited with a non-zero code.
     """
     loaded = load_spec(spec)
+    if backend is not None:
+        loaded = override_section(loaded, "env", backend=backend)
+    if device is not None:
+        loaded = override_section(loaded, "trainer", device=device)
     trainer = parse_trainer(loaded.spec.trainer, str(loaded.path))
+    _check_device(trainer.device, loaded.path)
     if variant is None:
         variant = "spec" if (loaded.spec.shaping if shaping is None else shaping) else "vanilla"
     chosen: Variant = make_variant(loaded, variant)
     seed = trainer.seed if seed is None else seed
     timesteps = trainer.timesteps if timesteps is None else timesteps
+    world = World.from_env()
+    launcher = gpus > 1 and not in_worker()  # this process re-launches itself under torchrun, then waits
+    if in_worker() and gpus not in (1, world.size):
+        raise BfcError(
+            f"--gpus {gpus} inside a torchrun worker of {world.size} rank(s)",
+            field="--gpus",
+            fix="let bfc launch torchrun (bfc train --gpus K), or pass the same --gpus as torchrun's --nproc_per_node",
+        )
+    world_size = gpus if launcher else world.size
+    check_world(trainer.algo, trainer.device, trainer.num_envs, world_size, loaded.path)
+    if world.distributed and out is None:
+        raise BfcError(
+            "under torchrun every rank needs the same run directory, and the default one has a time stamp",
+            field="--out",
+            fix="pass --out, or let bfc launch torchrun (bfc train --gpus K picks the directory once)",
+        )
     compiled = compile_spec(chosen.loaded)
     run = RunDir(Path(out) if out else default_run_dir(compiled.resolved.env.id, Path(spec), chosen.name, seed))
 
     if run.exists():
         info = run.read_info()
-        if not resume:
+        # Ranks other than 0 leave the checks to the launcher and to rank 0: rank 0 may have written this
+        # run.json a moment ago. They only agree with rank 0 on whether the run is done already.
+        if world.is_main and not resume:
             raise BfcError(
                 f"the directory already holds a run ({info.get('status')}, {info.get('timesteps_done', 0)} steps)",
                 file=run.root,
                 field="--out",
                 fix="pass --resume to continue it, or choose another --out",
             )
-        if info.get("spec_hash") != compiled.resolved.content_hash() or info.get("seed") != seed:
+        if world.is_main and (info.get("spec_hash") != compiled.resolved.content_hash() or info.get("seed") != seed):
             raise BfcError(
                 "--resume with a different spec or seed than the run was started with",
                 file=run.root,
@@ -78,8 +114,18 @@ def train(
             )
         if info.get("status") == "finished" and info.get("timesteps_done", 0) >= timesteps:
             return run
-        run.update_info(timesteps=timesteps, status="running")
-    else:
+    if launcher:
+        # The checks above ran here once, so a user error is one message (exit 2), not one per rank.
+        args = _worker_args(spec, chosen.name, seed, timesteps, run.root, resume, gpus)
+        args += (["--backend", backend] if backend else []) + (["--device", device] if device else [])
+        code = launch(gpus, args)
+        if code != 0:
+            raise LaunchFailedError(code)
+        return run
+    # Rank 0 alone writes run.json (and everything else in the run directory).
+    if world.is_main and run.exists():
+        run.update_info(timesteps=timesteps, status="running", world_size=world.size)
+    elif world.is_main:
         run.root.mkdir(parents=True, exist_ok=True)
         atomic_write_text(run.spec, chosen.loaded.text)
         write_json_atomic(run.lock, compiled.resolved.lock())
@@ -99,6 +145,7 @@ def train(
                 "started_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                 "status": "running",
                 "timesteps_done": 0,
+                "world_size": world.size,
             }
         )
     if trainer.algo.startswith("sb3."):
@@ -109,6 +156,8 @@ def train(
         from bfc.train.rsl_rl import train_rsl_rl
 
         final = train_rsl_rl(compiled, trainer, run, chosen.shaping, seed, timesteps)
+    if not world.is_main:
+        return run
     info = run.read_info()  # the trainers add their wall time to run.json at every checkpoint
     run.update_info(
         status="finished",
@@ -117,3 +166,26 @@ def train(
         finished_at=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     )
     return run
+
+
+def _worker_args(
+    spec: str | Path, variant: str, seed: int, timesteps: int, out: Path, resume: bool, gpus: int
+) -> list[str]:
+    """``bfc train`` arguments of the torchrun workers: everything resolved (variant, seed, budget, directory)."""
+    args = [str(spec), "--variant", variant, "--seed", str(seed), "--timesteps", str(timesteps), "--out", str(out)]
+    return args + ["--gpus", str(gpus)] + (["--resume"] if resume else [])
+
+
+def _check_device(device: str, spec_file: Path | None) -> None:
+    """Refuse a CUDA device on a machine without one before anything is written (torch would fail mid-start)."""
+    if not device.startswith("cuda"):
+        return
+    import torch
+
+    if not torch.cuda.is_available():
+        raise BfcError(
+            f"trainer.device is {device!r}, but torch sees no CUDA device here (torch {torch.__version__})",
+            file=spec_file,
+            field="trainer.device",
+            fix="train with --device cpu here, or on a machine with a GPU and a CUDA build of torch",
+        )

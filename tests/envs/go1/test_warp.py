@@ -143,3 +143,35 @@ def test_env_spec_backend_reaches_the_env(tmp_path):
         env.env.close()
     # the lock records the backend, so a run cannot be resumed on the other one unnoticed
     assert compiled.resolved.lock()["resolved"]["env"]["backend"] == "warp"
+
+
+def test_bfc_train_backend_warp_end_to_end(tmp_path):
+    """``bfc train --backend warp``: rsl-rl PPO on the warp env; the run's spec copy and lock say warp."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from bfc.cli import app
+    from bfc.compiler.lock import read_lock
+
+    raw = yaml.safe_load(VELOCITY_SPEC.read_text(encoding="utf-8"))
+    raw["robot"] = [str((VELOCITY_SPEC.parent / p).resolve()) for p in raw["robot"]]
+    raw["trainer"] = {
+        "algo": "rsl_rl.ppo",
+        "num_envs": 4,
+        "timesteps": 2 * 4 * 8,
+        "checkpoint_every": 4 * 8,
+        "hyperparameters": {"num_steps_per_env": 8, "actor": {"hidden_dims": [16]}, "critic": {"hidden_dims": [16]}},
+    }
+    spec = tmp_path / "velocity.yaml"
+    spec.write_text(yaml.safe_dump(raw), encoding="utf-8")
+    out = tmp_path / "run"
+    result = CliRunner().invoke(app, ["train", str(spec), "--backend", "warp", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "finished, 64 steps" in result.output
+    assert read_lock(out / "lock.json").env.backend == "warp"
+    assert yaml.safe_load((out / "spec.yaml").read_text(encoding="utf-8"))["env"]["backend"] == "warp"
+    # the CPU device is what this machine has; asking for CUDA without one is a user error before anything starts
+    if not torch.cuda.is_available():
+        result = CliRunner().invoke(app, ["train", str(spec), "--device", "cuda", "--out", str(tmp_path / "gpu")])
+        assert result.exit_code == 2 and "trainer.device" in result.output
+        assert not (tmp_path / "gpu").exists()
