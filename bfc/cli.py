@@ -193,6 +193,24 @@ def evaluate_command(
     console.print(f"written to {Path(run) / 'eval'}")
 
 
+_JobsOption = Annotated[
+    int | None, typer.Option("--jobs", min=1, help="Local backend: runs trained in parallel (default 1).")
+]
+_BackendOption = Annotated[
+    str, typer.Option("--backend", help="local (subprocesses here) | ray (Ray tasks, local instance or --address).")
+]
+_AddressOption = Annotated[
+    str | None,
+    typer.Option("--address", help="Ray: cluster address HOST:PORT, ray://HOST:PORT or auto (default: a local Ray)."),
+]
+_CpusOption = Annotated[
+    float | None, typer.Option("--cpus-per-run", min=0.0, help="Ray: CPUs reserved per run (default 1).")
+]
+_GpusOption = Annotated[
+    float | None, typer.Option("--gpus-per-run", min=0.0, help="Ray: GPUs reserved per run (default 0).")
+]
+
+
 @app.command("compare")
 @_user_errors
 def compare_command(
@@ -202,9 +220,13 @@ def compare_command(
         str, typer.Option("--variants", help="Comma list of vanilla, quadratic (quad), exponential (exp), spec.")
     ] = "vanilla,quadratic,exponential",
     timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget per run.")] = None,
-    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Runs trained in parallel.")] = 1,
+    jobs: _JobsOption = None,
     out: Annotated[Path | None, typer.Option("--out", help="Output directory (default: runs/compare-<spec>).")] = None,
     retries: Annotated[int, typer.Option("--retries", min=0, help="Retries of a failed run (it resumes).")] = 1,
+    backend: _BackendOption = "local",
+    address: _AddressOption = None,
+    cpus_per_run: _CpusOption = None,
+    gpus_per_run: _GpusOption = None,
 ) -> None:
     """Train vanilla and shaped variants of SPEC over seeds, then write report.md and plots."""
     from bfc.train.compare import compare, parse_seeds
@@ -217,6 +239,10 @@ def compare_command(
         timesteps=timesteps,
         jobs=jobs,
         retries=retries,
+        backend=backend,
+        address=address,
+        cpus_per_run=cpus_per_run,
+        gpus_per_run=gpus_per_run,
     )
     failed = [k for k, code in results.items() if code != 0]
     if failed:
@@ -233,13 +259,17 @@ def sweep_command(
     ],
     seeds: Annotated[str, typer.Option("--seeds", help="Seeds of every point, e.g. 0 or 0-2.")] = "0",
     timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget per run.")] = None,
-    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Runs trained in parallel.")] = 1,
+    jobs: _JobsOption = None,
     out: Annotated[Path | None, typer.Option("--out", help="Output directory (default: runs/sweep-<spec>).")] = None,
     metric: Annotated[
         str | None, typer.Option("--metric", help="Eval metric to rank by (default: return_vanilla, the task reward).")
     ] = None,
     minimize: Annotated[bool, typer.Option("--minimize", help="Lower metric is better (energy_abs, ...).")] = False,
     retries: Annotated[int, typer.Option("--retries", min=0, help="Retries of a failed run (it resumes).")] = 0,
+    backend: _BackendOption = "local",
+    address: _AddressOption = None,
+    cpus_per_run: _CpusOption = None,
+    gpus_per_run: _GpusOption = None,
 ) -> None:
     """Grid search over barrier parameters: short trainings in parallel, a ranked table and a heat map."""
     from bfc.train.compare import parse_seeds
@@ -256,6 +286,10 @@ def sweep_command(
         metric=metric,
         retries=retries,
         minimize=minimize,
+        backend=backend,
+        address=address,
+        cpus_per_run=cpus_per_run,
+        gpus_per_run=gpus_per_run,
     )
     best = next((p for p in ranked if p.get("rank") == 1), None)
     typer.echo(f"{len(ranked)} points; ranking in {out / 'ranking.md'}")

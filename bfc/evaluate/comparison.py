@@ -98,7 +98,7 @@ class RunRecord:
     state: str
     """``finished`` | ``running`` | ``missing`` | ``failed``."""
     detail: str = ""
-    """Steps done, or why it failed."""
+    """Finished: steps and wall time. Otherwise why it did not finish (steps done are in ``info``)."""
     info: dict[str, Any] = field(default_factory=dict)
     """run.json (empty when missing)."""
     episodes: list[dict[str, Any]] = field(default_factory=list)
@@ -107,6 +107,10 @@ class RunRecord:
     """eval/summary.json, when the run was evaluated."""
     eval_note: str = ""
     """Why a finished run has no evaluation."""
+    exit_code: int | None = None
+    """Exit code of the run's last attempt, as ``bfc compare`` recorded it (None: not recorded, e.g. still running)."""
+    attempts: int | None = None
+    """Attempts ``bfc compare`` made (None: not recorded)."""
 
     @property
     def key(self) -> str:
@@ -184,39 +188,70 @@ def _read_eval(root: Path, evaluate: bool) -> tuple[dict[str, Any] | None, str]:
         return None, f"evaluation failed: {e.message}"
 
 
-def read_run(root: Path, variant: str, seed: int, evaluate: bool = True) -> RunRecord:
-    """Read one run directory (evaluating it when finished, unevaluated and ``evaluate``)."""
+def _exit_note(result: dict[str, Any]) -> str:
+    """``exit 3 after 2 attempts`` (+ the executor's error) from a compare.json ``results`` entry."""
+    attempts = result.get("attempts")
+    note = f"exit {result.get('exit_code')}" + (f" after {attempts} attempt(s)" if attempts else "")
+    return note + (f" ({result['error']})" if result.get("error") else "")
+
+
+def read_run(
+    root: Path, variant: str, seed: int, evaluate: bool = True, result: dict[str, Any] | None = None
+) -> RunRecord:
+    """Read one run directory (evaluating it when finished, unevaluated and ``evaluate``).
+
+    Args:
+        root: The run directory.
+        variant: Its variant.
+        seed: Its seed.
+        evaluate: Evaluate a finished run that has no evaluation yet.
+        result: Its entry in compare.json's ``results`` (``exit_code``, ``attempts``, ``error``), when recorded.
+            A non-zero exit marks the run failed whatever run.json says (a killed run's run.json still says
+            running), and so does a zero exit whose run.json is not finished.
+    """
     from bfc.train.rundir import RunDir
 
     run = RunDir(root)
+    code = result.get("exit_code") if result else None
+    attempts = result.get("attempts") if result else None
+    failed_exit = code is not None and code != 0
     if not run.exists():
-        if (root / "train.log").is_file():
-            return RunRecord(variant, seed, root, "failed", _log_error(root) or "no run.json; see train.log")
-        return RunRecord(variant, seed, root, "missing", "never started")
+        if (root / "train.log").is_file() or failed_exit:
+            why = _log_error(root) or "no run.json; see train.log"
+            why = f"{_exit_note(result)}: {why}" if failed_exit and result else why
+            return RunRecord(variant, seed, root, "failed", why, exit_code=code, attempts=attempts)
+        return RunRecord(variant, seed, root, "missing", "never started", exit_code=code, attempts=attempts)
     try:
         info = run.read_info()
     except BfcError:
-        return RunRecord(variant, seed, root, "failed", "unreadable run.json")
-    done, total = int(info.get("timesteps_done") or 0), int(info.get("timesteps") or 0)
+        return RunRecord(variant, seed, root, "failed", "unreadable run.json", exit_code=code, attempts=attempts)
+    done = int(info.get("timesteps_done") or 0)
     error = _log_error(root)
-    if info.get("status") == "finished":
+    status = info.get("status")
+    if status == "finished" and not failed_exit:
         state, detail = "finished", f"{done} steps, {float(info.get('wall_time_s') or 0):.0f} s"
-    elif info.get("status") == "failed" or error:
-        state, detail = "failed", f"{done}/{total} steps: {error or 'status failed'}"
+    elif failed_exit and result:
+        state, detail = "failed", f"{_exit_note(result)}: {error or f'run.json status {status}; see train.log'}"
+    elif status == "failed" or error:
+        state, detail = "failed", error or "run.json status failed"
+    elif code == 0:
+        state, detail = "failed", f"exited 0, but run.json status is {status}"
     else:
-        state, detail = "running", f"{done}/{total} steps"
-    record = RunRecord(variant, seed, root, state, detail, info, run.read_episodes())
+        state, detail = "running", f"run.json status {status}; no exit code recorded (still training, or killed)"
+    record = RunRecord(variant, seed, root, state, detail, info, run.read_episodes(), exit_code=code, attempts=attempts)
     if record.finished:
         record.eval_summary, record.eval_note = _read_eval(root, evaluate)
     return record
 
 
 def collect_runs(out_dir: Path, compare: dict[str, Any], evaluate: bool = True) -> list[RunRecord]:
-    """Every ``(variant, seed)`` of ``compare.json``, in variant then seed order."""
+    """Every ``(variant, seed)`` of ``compare.json``, in variant then seed order, with its recorded exit code."""
+    results = compare.get("results") or {}
     return [
-        read_run(out_dir / variant / f"seed_{seed}", variant, int(seed), evaluate)
+        read_run(out_dir / key, variant, int(seed), evaluate, results.get(key))
         for variant in compare["variants"]
         for seed in compare["seeds"]
+        for key in [f"{variant}/seed_{seed}"]
     ]
 
 
@@ -454,6 +489,8 @@ def _run_entry(record: RunRecord, time_to_target: float) -> dict[str, Any]:
         "wall_time_s": _num(record.info.get("wall_time_s")),
         "evaluated": record.evaluated,
         "eval_note": record.eval_note,
+        "exit_code": record.exit_code,
+        "attempts": record.attempts,
         "time_to_target": time_to_target,
     }
 
@@ -598,4 +635,11 @@ def compare_command(compare: dict[str, Any], out_dir: Path) -> str:
     cmd = ["bfc", "compare", str(compare.get("spec")), "--seeds", format_seeds([int(s) for s in compare["seeds"]])]
     cmd += ["--variants", ",".join(compare["variants"])]
     cmd += ["--timesteps", str(compare["timesteps"])] if compare.get("timesteps") else []
-    return shlex.join([*cmd, "--jobs", str(compare.get("jobs") or 1), "--out", str(out_dir)])
+    if compare.get("backend", "local") == "ray":
+        ray = compare.get("executor") or {}
+        cmd += ["--backend", "ray"] + (["--address", str(ray["address"])] if ray.get("address") else [])
+        cmd += ["--cpus-per-run", f"{float(ray.get('cpus_per_run', 1)):g}"]
+        cmd += ["--gpus-per-run", f"{float(ray['gpus_per_run']):g}"] if ray.get("gpus_per_run") else []
+    else:
+        cmd += ["--jobs", str(compare.get("jobs") or 1)]
+    return shlex.join([*cmd, "--out", str(out_dir)])

@@ -51,6 +51,31 @@ def _cell(run: dict[str, Any]) -> str:
     return f"**{run['state']}**"
 
 
+def _why(run: dict[str, Any]) -> str:
+    return run["detail"].replace("|", "\\|").replace("\n", " ")
+
+
+def _unfinished_section(s: dict[str, Any]) -> list[str]:
+    """Every run left out of the statistics, by variant and seed: status, steps done, exit code, why."""
+    runs = [(v, k, s["runs"][v][str(k)]) for v in s["variants"] for k in s["seeds"]]
+    unfinished = [(v, k, r) for v, k, r in runs if r["state"] != "finished"]
+    unevaluated = [(v, k, r) for v, k, r in runs if r["state"] == "finished" and not r["evaluated"]]
+    lines: list[str] = []
+    if unfinished:
+        lines += ["", f"Runs that never finished ({len(unfinished)} of {len(runs)}; left out of every statistic):",
+                  "", "| variant | seed | status | timesteps_done | exit code | attempts | why |",
+                  "|---|---:|---|---:|---:|---:|---|"]  # fmt: skip
+        for v, k, r in unfinished:
+            steps = f"{r['timesteps_done']:,}/{r['timesteps'] or s['budget']:,}"
+            code = "–" if r.get("exit_code") is None else str(r["exit_code"])
+            attempts = "–" if r.get("attempts") is None else str(r["attempts"])
+            lines.append(f"| {v} | {k} | **{r['state']}** | {steps} | {code} | {attempts} | {_why(r)} |")
+    if unevaluated:
+        lines += ["", "Finished but not evaluated (left out of the eval columns only):", ""]
+        lines += [f"- `{v}/seed_{k}`: finished, {r['eval_note']}" for v, k, r in unevaluated]
+    return lines
+
+
 def _status_section(s: dict[str, Any]) -> list[str]:
     seeds = s["seeds"]
     head = "| variant | " + " | ".join(f"seed {k}" for k in seeds) + " | finished | wall time (s, mean) |"
@@ -62,18 +87,7 @@ def _status_section(s: dict[str, Any]) -> list[str]:
         cells = [v, *(_cell(runs[str(k)]) for k in seeds), f"{done}/{len(seeds)}"]
         cells.append(_fmt(walls.mean() if walls.size else None))
         lines.append("| " + " | ".join(cells) + " |")
-    excluded = [(v, k, r) for v in s["variants"] for k, r in s["runs"][v].items() if not r["evaluated"]]
-    if excluded:
-        lines += ["", "Excluded from the statistics (unfinished runs from all of them; finished but unevaluated runs "
-                  "from the eval columns only):", ""]  # fmt: skip
-        for v, k, r in excluded:
-            if r["state"] != "missing":
-                why = f"finished, {r['eval_note']}" if r["state"] == "finished" else f"{r['state']}: {r['detail']}"
-                lines.append(f"- `{v}/seed_{k}`: {why}")
-        for v in s["variants"]:
-            missing = [int(k) for k, r in s["runs"][v].items() if r["state"] == "missing"]
-            if missing:
-                lines.append(f"- `{v}`: seeds {format_seeds(missing)} missing (never started)")
+    lines += _unfinished_section(s)
     return lines
 
 

@@ -2,27 +2,28 @@
 
 Layout of the output directory (shared by ``bfc report``):
 
-    <out>/compare.json            what was asked: spec, variants, seeds, budget
+    <out>/compare.json            what was asked (spec, variants, seeds, budget, backend) and, as runs end,
+                                  each run's exit code and attempts (``results``)
     <out>/<variant>/seed_<k>/     one run directory per variant and seed (see bfc.train.rundir)
     <out>/report.md, *.png        written by bfc.evaluate.report
 
-Each run is a separate ``bfc train ... --resume`` process, so a killed compare continues where every
-run left off, and a failed run is reported instead of silently dropped.
+Each run is a separate ``bfc train ... --resume`` process, run by :mod:`bfc.train.executor` (local
+subprocesses or Ray tasks), so a killed compare continues where every run left off, and a failed run is
+reported instead of silently dropped.
 """
 
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
-import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 from bfc.spec.load import load_spec
+from bfc.train.executor import Job, make_executor
 from bfc.train.variants import ALIASES, VARIANTS
 
 __all__ = ["RunRequest", "compare", "parse_seeds", "plan_runs"]
@@ -59,6 +60,11 @@ class RunRequest:
     seed: int
     out: Path
 
+    @property
+    def key(self) -> str:
+        """``<variant>/seed_<k>``: the run's label and its directory under the output directory."""
+        return f"{self.variant}/seed_{self.seed}"
+
     def command(self, spec: Path, timesteps: int | None) -> list[str]:
         """The ``bfc train`` command line of this run."""
         cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec), "--variant", self.variant]
@@ -75,52 +81,71 @@ def plan_runs(out: Path, variants: list[str], seeds: list[int]) -> list[RunReque
     return [RunRequest(v, s, out / v / f"seed_{s}") for s in seeds for v in names]
 
 
-def _run_one(request: RunRequest, spec: Path, timesteps: int | None, retries: int) -> tuple[RunRequest, int]:
-    request.out.mkdir(parents=True, exist_ok=True)
-    log = request.out / "train.log"
-    code = 1
-    for _attempt in range(retries + 1):
-        with log.open("a", encoding="utf-8") as f:
-            f.write(f"--- {time.strftime('%Y-%m-%dT%H:%M:%S')} {' '.join(request.command(spec, timesteps))}\n")
-            f.flush()
-            code = subprocess.call(request.command(spec, timesteps), stdout=f, stderr=subprocess.STDOUT)
-        if code == 0:
-            break
-    return request, code
-
-
 def compare(
     spec: str | Path,
     out: str | Path,
     seeds: list[int],
     variants: list[str],
     timesteps: int | None = None,
-    jobs: int = 1,
+    jobs: int | None = None,
     retries: int = 1,
     report: bool = True,
+    *,
+    backend: str = "local",
+    address: str | None = None,
+    cpus_per_run: float | None = None,
+    gpus_per_run: float | None = None,
 ) -> dict[str, int]:
-    """Train all runs (``jobs`` at a time; a failed run is retried ``retries`` times, resuming), then report.
+    """Train all runs on a backend (a failed run is retried ``retries`` times, resuming), then report.
+
+    Args:
+        spec: The spec (its ``trainer:`` section says how to train).
+        out: Output directory (see the module docstring); rerunning with the same arguments resumes.
+        seeds: Training seeds of every variant.
+        variants: Variant names (see :mod:`bfc.train.variants`).
+        timesteps: Budget per run (default: the trainer section's).
+        jobs: Local backend: runs trained at the same time (default 1).
+        retries: Retries of a run whose training exits non-zero (it resumes from its checkpoint).
+        report: Write report.md and the plots when the runs end.
+        backend: ``local`` (subprocesses here) or ``ray`` (Ray tasks; see :class:`bfc.train.executor.RayExecutor`).
+        address: Ray cluster address (default: a local Ray instance).
+        cpus_per_run: Ray: CPUs per run (default 1).
+        gpus_per_run: Ray: GPUs per run (default 0).
 
     Returns:
-        Exit code of every run, by ``<variant>/seed_<k>``.
+        Exit code of every run, by ``<variant>/seed_<k>`` (also written to compare.json's ``results``).
+
+    Raises:
+        BfcError: Bad spec, seeds, variants or backend options, or no Ray cluster at ``address`` (before any
+            run starts).
     """
     spec = Path(spec).resolve()
     load_spec(spec)  # fail fast on a bad spec, before any process starts
+    executor = make_executor(backend, jobs=jobs, address=address, cpus_per_run=cpus_per_run,
+                             gpus_per_run=gpus_per_run)  # fmt: skip
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    runs = plan_runs(out, variants, seeds)
+    # Absolute run directories in the commands: a Ray worker does not run in this process's cwd.
+    runs = plan_runs(out.resolve(), variants, seeds)
     shown = os.path.relpath(spec) if not os.path.relpath(spec).startswith("..") else str(spec)
-    write_json_atomic(
-        out / "compare.json",
-        {"spec": shown, "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
-         "seeds": seeds, "timesteps": timesteps, "jobs": jobs},
-    )  # fmt: skip
+    request: dict[str, Any] = {
+        "spec": shown, "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
+        "seeds": seeds, "timesteps": timesteps, "jobs": executor.describe().get("jobs"), "retries": retries,
+        "backend": executor.backend, "executor": executor.describe(), "results": {},
+    }  # fmt: skip
+    by_key = {r.key: r for r in runs}
     results: dict[str, int] = {}
-    with ThreadPoolExecutor(max_workers=max(jobs, 1)) as pool:
-        for request, code in pool.map(lambda r: _run_one(r, spec, timesteps, retries), runs):
-            key = f"{request.variant}/seed_{request.seed}"
-            results[key] = code
-            print(f"{key}: {'finished' if code == 0 else f'FAILED (exit {code}), see {request.out}/train.log'}")
+    with executor:  # connects to Ray (or fails with a BfcError) before anything is written
+        out.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(out / "compare.json", request)
+        todo = [Job(r.key, r.command(spec, timesteps), r.out) for r in runs]
+        for result in executor.run(todo, retries):
+            request["results"][result.key] = result.to_json()
+            write_json_atomic(out / "compare.json", request)  # a report written meanwhile sees the exit codes
+            results[result.key] = result.exit_code
+            where = by_key[result.key].out / "train.log"
+            why = f" ({result.error})" if result.error else ""
+            print(f"{result.key}: {'finished' if result.ok else f'FAILED (exit {result.exit_code}){why}, see {where}'}")
+    results = {r.key: results[r.key] for r in runs if r.key in results}  # plan order, not completion order
     if report:
         from bfc.evaluate.report import write_report
 

@@ -22,13 +22,9 @@ import json
 import math
 import os
 import re
-import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, as_completed
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +34,7 @@ import yaml
 from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 from bfc.spec.load import LoadedSpec, load_spec, parse_spec
+from bfc.train.executor import Executor, Job, JobResult, make_executor
 from bfc.train.rundir import atomic_write_text
 
 __all__ = [
@@ -313,30 +310,20 @@ def point_spec(loaded: LoadedSpec, point: Mapping[str, float]) -> LoadedSpec:
 # ------------------------------------------------------------------------------------------------- training
 
 
-@dataclass(frozen=True)
-class _Run:
-    point: int
-    seed: int
-    spec: Path
-    out: Path
-
-    def command(self, timesteps: int | None) -> list[str]:
-        cmd = [sys.executable, "-m", "bfc.cli", "train", str(self.spec), "--seed", str(self.seed)]
-        cmd += ["--out", str(self.out), "--resume"]
-        return cmd + (["--timesteps", str(timesteps)] if timesteps else [])
+def _job(point_dir: Path, seed: int, timesteps: int | None, key: str) -> Job:
+    """The ``bfc train ... --resume`` job of one (point, seed): the point's spec.yaml into its ``seed_<k>``."""
+    spec, out = point_dir / "spec.yaml", point_dir / f"seed_{seed}"
+    cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec), "--seed", str(seed), "--out", str(out), "--resume"]
+    return Job(key, cmd + (["--timesteps", str(timesteps)] if timesteps else []), out)
 
 
-def _train_one(run: _Run, timesteps: int | None, retries: int) -> int:
-    run.out.mkdir(parents=True, exist_ok=True)
-    code = 1
-    for _attempt in range(retries + 1):
-        with (run.out / "train.log").open("a", encoding="utf-8") as log:
-            log.write(f"--- {time.strftime('%Y-%m-%dT%H:%M:%S')} {' '.join(run.command(timesteps))}\n")
-            log.flush()
-            code = subprocess.call(run.command(timesteps), stdout=log, stderr=subprocess.STDOUT)
-        if code == 0:
-            break
-    return code
+def _run_progress(run_dir: Path) -> tuple[str | None, int | None, int | None]:
+    """``(status, timesteps_done, timesteps)`` from the run's run.json (all None when it has none)."""
+    try:
+        info = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None, None, None
+    return info.get("status"), info.get("timesteps_done"), info.get("timesteps")
 
 
 def _evaluate(run_dir: Path, episodes: int | None) -> dict[str, Any]:
@@ -408,14 +395,19 @@ def sweep(
     params: Mapping[str, Sequence[float]] | Sequence[tuple[str, Sequence[float]] | str],
     seeds: Sequence[int],
     timesteps: int | None = None,
-    jobs: int = 1,
+    jobs: int | None = None,
     metric: str | None = None,
     retries: int = 0,
     *,
     minimize: bool = False,
     episodes: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+    cpus_per_run: float | None = None,
+    gpus_per_run: float | None = None,
+    executor: Executor | None = None,
 ) -> list[dict[str, Any]]:
-    """Train every (grid point, seed) in ``jobs`` parallel processes, evaluate, rank, and write the report.
+    """Train every (grid point, seed) on a backend, evaluate, rank, and write the report.
 
     Args:
         spec: The spec swept over (its ``trainer:`` section says how to train).
@@ -423,17 +415,23 @@ def sweep(
         params: ``(key, values)`` pairs from :func:`parse_param` (or a mapping, or ``KEY=V1,...`` strings).
         seeds: Training seeds of every point.
         timesteps: Budget per run (default: the trainer section's).
-        jobs: Runs trained at the same time.
+        jobs: Local backend: runs trained at the same time (default 1).
         metric: Eval mean to rank by (default :data:`DEFAULT_METRIC`, the task reward).
         retries: Retries of a failed run (it resumes from its checkpoint).
         minimize: Lower metric is better (energy, actuation coefficient, violations, ...).
         episodes: Deterministic eval episodes per run (default: the trainer section's ``eval_episodes``).
+        backend: ``local`` (subprocesses here) or ``ray`` (see :class:`bfc.train.executor.RayExecutor`).
+        address: Ray cluster address (default: a local Ray instance).
+        cpus_per_run: Ray: CPUs per run (default 1).
+        gpus_per_run: Ray: GPUs per run (default 0).
+        executor: Runs the trainings instead of the one ``backend`` and its options describe (tests, embedding).
 
     Returns:
         One dict per point, best first; points with no finished, evaluated run come last with ``rank: None``.
 
     Raises:
-        BfcError: Bad spec, trainer section, parameter, point value, seeds or metric (before anything trains).
+        BfcError: Bad spec, trainer section, parameter, point value, seeds, metric or backend options, or no Ray
+            cluster at ``address`` (before anything trains).
     """
     from bfc.train.config import parse_trainer
 
@@ -452,70 +450,78 @@ def sweep(
     names = [point_name(point) for point in grid]
     if len(set(names)) != len(names):
         raise BfcError("two grid points have the same name", field="--param", fix="give values that differ visibly")
+    if executor is None:
+        executor = make_executor(backend, jobs=jobs, address=address, cpus_per_run=cpus_per_run,
+                                 gpus_per_run=gpus_per_run)  # fmt: skip
+    with executor:  # connects to Ray (or fails with a BfcError) before anything is written
+        out = Path(out).resolve()
+        points: list[dict[str, Any]] = []
+        for point, name, point_loaded in zip(grid, names, specs, strict=True):
+            spec_path = out / "points" / name / "spec.yaml"
+            atomic_write_text(spec_path, point_loaded.text)
+            runs = [{"seed": s, "dir": f"points/{name}/seed_{s}", "status": "pending", "exit_code": None,
+                     "attempts": None, "timesteps_done": None, "timesteps": None, "error": None, "metric": None,
+                     "eval": None} for s in seeds]  # fmt: skip
+            points.append({"name": name, "values": point, "spec": f"points/{name}/spec.yaml", "runs": runs})
+        request = {
+            "spec": str(loaded.path),
+            "params": {key: values for key, values in items},
+            "seeds": seeds,
+            "timesteps": timesteps,
+            "jobs": executor.describe().get("jobs"),
+            "retries": retries,
+            "backend": executor.backend,
+            "executor": executor.describe(),
+            "metric": metric,
+            "minimize": minimize,
+            "episodes": episodes,
+        }
 
-    out = Path(out).resolve()
-    points: list[dict[str, Any]] = []
-    for point, name, point_loaded in zip(grid, names, specs, strict=True):
-        spec_path = out / "points" / name / "spec.yaml"
-        atomic_write_text(spec_path, point_loaded.text)
-        runs = [{"seed": s, "dir": f"points/{name}/seed_{s}", "status": "pending", "exit_code": None,
-                 "error": None, "metric": None, "eval": None} for s in seeds]  # fmt: skip
-        points.append({"name": name, "values": point, "spec": f"points/{name}/spec.yaml", "runs": runs})
-    request = {
-        "spec": str(loaded.path),
-        "params": {key: values for key, values in items},
-        "seeds": seeds,
-        "timesteps": timesteps,
-        "jobs": jobs,
-        "retries": retries,
-        "metric": metric,
-        "minimize": minimize,
-        "episodes": episodes,
-    }
+        def save() -> list[dict[str, Any]]:
+            for point in points:
+                _aggregate(point, metric)
+            ranked = _rank(points, minimize)
+            ranking = [p["name"] for p in ranked if p["rank"]]
+            write_json_atomic(out / "sweep.json", {"request": request, "ranking": ranking, "points": points})
+            return ranked
 
-    def save() -> list[dict[str, Any]]:
-        for point in points:
-            _aggregate(point, metric)
-        ranked = _rank(points, minimize)
-        ranking = [p["name"] for p in ranked if p["rank"]]
-        write_json_atomic(out / "sweep.json", {"request": request, "ranking": ranking, "points": points})
-        return ranked
-
-    save()
-    # Seeds outer, so partial results cover every point.
-    plan = [_Run(i, s, out / "points" / names[i] / "spec.yaml", out / "points" / names[i] / f"seed_{s}")
-            for s in seeds for i in range(len(grid))]  # fmt: skip
-    with ThreadPoolExecutor(max_workers=max(jobs, 1)) as pool:
-        futures: dict[Future[int], _Run] = {pool.submit(_train_one, r, timesteps, retries): r for r in plan}
-        for future in as_completed(futures):
-            run = futures[future]
-            record = next(r for r in points[run.point]["runs"] if r["seed"] == run.seed)
-            label = f"{names[run.point]}/seed_{run.seed}"
-            try:
-                code = future.result()
-            except Exception as e:  # the process could not even start (OSError, ...)
-                code, record["error"] = -1, f"{type(e).__name__}: {e}"
-            record["exit_code"] = code
-            if code != 0:
-                record["status"] = "failed"
-                record["error"] = record["error"] or f"training exited with {code}; see {record['dir']}/train.log"
-                print(f"{label}: FAILED (exit {code}), see {run.out}/train.log")
-            else:
-                try:
-                    summary = _evaluate(run.out, episodes)
-                except Exception as e:  # a finished run that cannot be evaluated is a failure, not a crash
-                    record["status"], record["error"] = "eval_failed", f"evaluation failed: {e}"
-                    print(f"{label}: trained, but evaluation FAILED ({e})")
-                else:
-                    record["status"] = "finished"
-                    record["eval"] = {"episodes": summary["episodes"], "mean": summary["mean"], "std": summary["std"]}
-                    record["metric"] = _finite(summary["mean"].get(metric))
-                    print(f"{label}: finished, {metric} = {record['metric']}")
+        save()
+        # Seeds outer, so partial results cover every point.
+        plan = {f"{names[i]}/seed_{s}": (i, s) for s in seeds for i in range(len(grid))}
+        todo = [_job(out / "points" / names[i], s, timesteps, key) for key, (i, s) in plan.items()]
+        for result in executor.run(todo, retries):
+            i, seed = plan[result.key]
+            record = next(r for r in points[i]["runs"] if r["seed"] == seed)
+            _record(record, result, out / record["dir"], episodes, metric)
             save()
     ranked = save()
     write_ranking(out, ranked, request)
     plot_sweep(out, ranked, request)
     return ranked
+
+
+def _record(record: dict[str, Any], result: JobResult, run_dir: Path, episodes: int | None, metric: str) -> None:
+    """Fill a run's sweep.json record from how its training ended (and its evaluation, when it finished)."""
+    label = f"{run_dir.parent.name}/{run_dir.name}"
+    status, record["timesteps_done"], record["timesteps"] = _run_progress(run_dir)
+    record["exit_code"], record["attempts"] = result.exit_code, result.attempts
+    if result.exit_code != 0 or status != "finished":
+        # A zero exit without a finished run.json counts too: the ranking must not take an unfinished policy.
+        why = f"exited {result.exit_code}" + (f" ({result.error})" if result.error else "")
+        why += "" if status == "finished" else f", run.json status {status or 'missing'}"
+        record["status"], record["error"] = "failed", f"training {why}; see {record['dir']}/train.log"
+        print(f"{label}: FAILED ({why}), see {run_dir}/train.log")
+        return
+    try:
+        summary = _evaluate(run_dir, episodes)
+    except Exception as e:  # a finished run that cannot be evaluated is a failure, not a crash
+        record["status"], record["error"] = "eval_failed", f"evaluation failed: {e}"
+        print(f"{label}: trained, but evaluation FAILED ({e})")
+    else:
+        record["status"], record["error"] = "finished", None
+        record["eval"] = {"episodes": summary["episodes"], "mean": summary["mean"], "std": summary["std"]}
+        record["metric"] = _finite(summary["mean"].get(metric))
+        print(f"{label}: finished, {metric} = {record['metric']}")
 
 
 # ---------------------------------------------------------------------------------------------------- report
@@ -535,8 +541,29 @@ _CONTEXT = {"return_vanilla": "return (task)", "energy_abs": "energy (abs)", "vi
 """Columns shown beside the ranking metric (the metric itself is not repeated)."""
 
 
+def _unfinished_runs(ranked: list[dict[str, Any]], request: dict[str, Any]) -> list[str]:
+    """Every run that is not in the ranking, by point and seed: status, steps done, exit code, attempts, error."""
+    runs = [(p["name"], r) for p in ranked for r in p["runs"]]
+    unfinished = [(name, r) for name, r in runs if r["status"] != "finished"]
+    if not unfinished:
+        return []
+    lines = ["", f"Runs that did not finish ({len(unfinished)} of {len(runs)}; not in the ranking):", "",
+             "| point | seed | status | timesteps_done | exit code | attempts | error |",
+             "|---|---:|---|---:|---:|---:|---|"]  # fmt: skip
+    for name, r in unfinished:
+        budget = r.get("timesteps") or request.get("timesteps")
+        steps = f"{r.get('timesteps_done') or 0:,}/" + (f"{budget:,}" if budget else "?")
+        code, attempts = (("–" if r.get(k) is None else str(r[k])) for k in ("exit_code", "attempts"))
+        error = (r.get("error") or "").replace("|", "\\|")
+        lines.append(f"| `{name}` | {r['seed']} | **{r['status']}** | {steps} | {code} | {attempts} | {error} |")
+    return lines
+
+
 def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, Any]) -> Path:
     """Write ``<out>/ranking.md``: rank, values, metric mean ± std, eval energy, violations, seeds, failures.
+
+    Below the table, every run that did not finish (failed, evaluation failed, never ran) is listed by point
+    and seed with its status, steps done and exit code.
 
     Returns:
         The path written.
@@ -571,6 +598,7 @@ def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, An
             failures.replace("|", "\\|") or "",
         ]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += _unfinished_runs(ranked, request)
     path = out / "ranking.md"
     atomic_write_text(path, "\n".join(lines) + "\n")
     return path

@@ -117,8 +117,8 @@ def test_report_marks_unfinished_and_missing_seeds(walker_report: tuple[Path, di
     quad_row = next(line for line in md.splitlines() if line.startswith("| quadratic | finished"))
     assert f"**running** {BUDGET // 2}/{BUDGET}" in quad_row and "| 2/3 |" in quad_row
     assert "**missing**" in next(line for line in md.splitlines() if line.startswith("| exponential | finished"))
-    assert "`quadratic/seed_2`: running" in md
-    assert "`exponential`: seeds 2 missing" in md
+    assert "| quadratic | 2 | **running** | 500/1,000 | – | – | run.json status running;" in md
+    assert "| exponential | 2 | **missing** | 0/1,000 | – | – | never started |" in md
     assert "| numpy |" in md  # versions from run.json
     assert summary["runs"]["quadratic"]["2"]["state"] == "running"
     assert summary["runs"]["exponential"]["2"]["state"] == "missing"
@@ -224,8 +224,25 @@ def test_failed_and_unevaluated_runs_are_marked(walker_dir: Path) -> None:
     assert rel["mean"] == pytest.approx(7.5 / 13.0) and rel["reference_n"] == 2  # vanilla seeds 1, 2 only
     md = (walker_dir / "report.md").read_text()
     assert "`vanilla/seed_0`: finished, evaluation failed" in md
-    assert "`exponential/seed_2`: failed: spec.yaml: something broke" in md
+    assert "| exponential | 2 | **failed** | 0/1,000 | – | – | spec.yaml: something broke" in md
     assert "finished, **not evaluated**" in md and "**failed**" in md
+
+
+def test_recorded_exit_codes_mark_runs_failed(walker_dir: Path) -> None:
+    """A run killed for good (non-zero exit after its retries) still says running in run.json: failed, not running."""
+    data = json.loads((walker_dir / "compare.json").read_text())
+    data["results"] = {"quadratic/seed_2": {"exit_code": -9, "attempts": 2, "error": None},
+                       "vanilla/seed_1": {"exit_code": 0, "attempts": 1, "error": None}}  # fmt: skip
+    (walker_dir / "compare.json").write_text(json.dumps(data))
+    write_report(walker_dir, evaluate=False)
+    summary = json.loads((walker_dir / "summary.json").read_text())
+    quad2 = summary["runs"]["quadratic"]["2"]
+    assert quad2["state"] == "failed" and quad2["exit_code"] == -9 and quad2["attempts"] == 2
+    assert summary["runs"]["vanilla"]["1"]["state"] == "finished"
+    assert summary["table"]["quadratic"]["seeds_finished"] == [0, 1]
+    md = (walker_dir / "report.md").read_text()
+    row = "| quadratic | 2 | **failed** | 500/1,000 | -9 | 2 | exit -9 after 2 attempt(s): run.json status running"
+    assert row in md
 
 
 def test_binned_curve_forward_fills_and_clips() -> None:
@@ -247,6 +264,18 @@ def test_command_reconstruction() -> None:
     cmd = compare_command({"spec": "/a b/s.yaml", "variants": ["vanilla", "exponential"], "seeds": [0, 1],
                            "timesteps": None, "jobs": 1}, Path("out"))  # fmt: skip
     assert cmd == "bfc compare '/a b/s.yaml' --seeds 0,1 --variants vanilla,exponential --jobs 1 --out out"
+    ray = {
+        "spec": "s.yaml",
+        "variants": ["vanilla"],
+        "seeds": [0],
+        "timesteps": 64,
+        "jobs": None,
+        "backend": "ray",
+        "executor": {"backend": "ray", "address": "10.0.0.5:6379", "cpus_per_run": 2.0, "gpus_per_run": 0.5},
+    }
+    assert compare_command(ray, Path("out")) == ("bfc compare s.yaml --seeds 0 --variants vanilla --timesteps 64 "
+                                                 "--backend ray --address 10.0.0.5:6379 --cpus-per-run 2 "
+                                                 "--gpus-per-run 0.5 --out out")  # fmt: skip
 
 
 def _finished_per_variant(root: Path) -> bool:

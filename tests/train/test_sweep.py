@@ -10,6 +10,7 @@ import yaml
 
 from bfc.errors import BfcError
 from bfc.spec.load import load_spec
+from bfc.train.executor import Executor, JobResult
 from bfc.train.sweep import grid_points, parse_param, point_name, point_spec, sweep
 
 REPO = Path(__file__).resolve().parents[2]
@@ -193,20 +194,37 @@ def test_point_spec_breaks_yaml_aliases(tmp_path: Path) -> None:
     assert "*id" not in point.text
 
 
+class _FakeExecutor(Executor):
+    """Trains nothing: writes a finished run.json, or exits 1 for runs whose point name is in ``fail``."""
+
+    backend = "local"
+
+    def __init__(self, fail: set[str]) -> None:
+        self.fail = fail
+
+    def describe(self) -> dict:
+        return {"backend": "local", "jobs": 1}
+
+    def run(self, jobs, retries=0):
+        for job in jobs:
+            job.run_dir.mkdir(parents=True, exist_ok=True)
+            failed = job.run_dir.parent.name in self.fail
+            status = "running" if failed else "finished"
+            info = {"status": status, "timesteps_done": 128, "timesteps": 256}
+            (job.run_dir / "run.json").write_text(json.dumps(info))
+            yield JobResult(job.key, 1 if failed else 0, retries + 1 if failed else 1)
+
+
 def _fake_runs(monkeypatch: pytest.MonkeyPatch, fail: set[str], metric: dict[str, float]) -> None:
     """Replace training and evaluation: runs whose point name is in ``fail`` exit 1; metric by point name."""
     import bfc.train.sweep as module
-
-    def train_one(run, timesteps, retries) -> int:
-        run.out.mkdir(parents=True, exist_ok=True)
-        return 1 if run.out.parent.name in fail else 0
 
     def evaluate(run_dir: Path, episodes) -> dict:
         value = metric[run_dir.parent.name] + run_dir.name.count("1")  # seed_1 scores one more than seed_0
         mean = {"return_vanilla": value, "energy_abs": 10 * value, "violation_fraction": 0.0}
         return {"episodes": 1, "mean": mean, "std": dict.fromkeys(mean, 0.0)}
 
-    monkeypatch.setattr(module, "_train_one", train_one)
+    monkeypatch.setattr(module, "make_executor", lambda *args, **kwargs: _FakeExecutor(fail))
     monkeypatch.setattr(module, "_evaluate", evaluate)
 
 
@@ -224,6 +242,8 @@ def test_failed_points_are_listed_not_dropped(tmp_path: Path, monkeypatch: pytes
     assert (out / "sweep.png").is_file() and not (out / "heatmap.png").exists()
     table = (out / "ranking.md").read_text(encoding="utf-8")
     assert "| - | 2 | *failed* |" in table and "0/2" in table and "5.5 ± 0.5" in table
+    assert "Runs that did not finish (2 of 6; not in the ranking)" in table
+    assert "| `gamma=2` | 1 | **failed** | 128/256 | 1 | 1 | training exited 1, run.json status running;" in table
 
     ranked = sweep(_cartpole(tmp_path, TINY_TRAINER), out, ["gamma=0.1,1,2"], seeds=[0], metric="energy_abs",
                    minimize=True)  # fmt: skip
