@@ -167,13 +167,17 @@ def evaluate_command(
     run: Annotated[Path, typer.Argument(help="Run directory written by bfc train.")],
     episodes: Annotated[int | None, typer.Option("--episodes", min=1, help="Episodes (default: trainer's).")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the first evaluation episode.")] = 10_000,
+    backend: Annotated[
+        str | None,
+        typer.Option("--backend", help="Physics backend replacing the run's (Go1 runs): mujoco or warp."),
+    ] = None,
 ) -> None:
     """Deterministic rollouts of RUN's policy: energy, actuation coefficient, smoothness, violations."""
     from rich.table import Table
 
     from bfc.evaluate.evaluate import evaluate_run
 
-    summary = evaluate_run(run, episodes=episodes, seed=seed)
+    summary = evaluate_run(run, episodes=episodes, seed=seed, backend=backend)
     table = Table(title=f"{run}: {summary['episodes']} deterministic episodes ({summary['model']})")
     table.add_column("metric")
     table.add_column("mean", justify="right")

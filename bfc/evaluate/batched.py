@@ -30,8 +30,13 @@ def _policy_path(run: RunDir) -> Any:  # noqa: ANN401 - a Path
     return latest[1]
 
 
-def evaluate_batched(run: RunDir, episodes: int, seed: int) -> tuple[list[dict[str, Any]], str]:
+def evaluate_batched(
+    run: RunDir, episodes: int, seed: int, backend: str | None = None
+) -> tuple[list[dict[str, Any]], str]:
     """Roll out ``episodes`` envs of the run's batched env, one episode each.
+
+    ``backend`` replaces the run's physics backend (``mujoco`` / ``warp``): e.g. a policy trained on the GPU
+    with warp, evaluated on MuJoCo's CPU backend, which is faster on a CPU and a sim-to-sim check as well.
 
     Returns:
         The episode rows (env order) and the policy file used (relative to the run).
@@ -50,7 +55,8 @@ def evaluate_batched(run: RunDir, episodes: int, seed: int) -> tuple[list[dict[s
     barrier = compile_barrier(resolved)
     factory = resolve_entry_point(registered[resolved.env.id])
     extra = {"eval_mode": True} if "eval_mode" in inspect.signature(factory).parameters else {}
-    batched = make_batched_env(resolved.env, num_envs=episodes, **extra)
+    env_spec = resolved.env if backend is None else resolved.env.model_copy(update={"backend": backend})
+    batched = make_batched_env(env_spec, num_envs=episodes, **extra)
     rows: list[dict[str, Any]] = []
     seen: set[int] = set()
 

@@ -124,11 +124,19 @@ def energy_to_stabilise(
     return out
 
 
-def evaluate_run(run_dir: str | Path, episodes: int | None = None, seed: int = 10_000) -> dict[str, Any]:
+def evaluate_run(
+    run_dir: str | Path, episodes: int | None = None, seed: int = 10_000, backend: str | None = None
+) -> dict[str, Any]:
     """Roll out the run's policy deterministically and write ``eval/summary.json`` and ``eval/episodes.csv``.
 
+    Args:
+        run_dir: A run directory written by ``bfc train``.
+        episodes: Episodes (default: the trainer section's ``eval_episodes``).
+        seed: Seed of the first episode.
+        backend: Physics backend replacing the run's (batched Go1 runs only: ``mujoco`` or ``warp``).
+
     Raises:
-        BfcError: Not a run directory, or no policy in it.
+        BfcError: Not a run directory, no policy in it, or ``backend`` for a run whose env has a single one.
     """
     run = RunDir(Path(run_dir))
     info = run.read_info()
@@ -136,8 +144,16 @@ def evaluate_run(run_dir: str | Path, episodes: int | None = None, seed: int = 1
     if info["trainer"]["algo"].startswith("rsl_rl."):
         from bfc.evaluate.batched import evaluate_batched
 
-        rows, model_name = evaluate_batched(run, episodes, seed)
-        return _write_summary(run, rows, episodes, seed, model_name, extra={})
+        rows, model_name = evaluate_batched(run, episodes, seed, backend=backend)
+        physics = {"physics_backend": backend} if backend else {}
+        return _write_summary(run, rows, episodes, seed, model_name, extra=physics)
+    if backend is not None:
+        raise BfcError(
+            f"--backend {backend} applies to batched bfc envs (rsl-rl runs); {info['env_id']} has its own physics",
+            file=run.root,
+            field="--backend",
+            fix="drop --backend for this run",
+        )
     model, model_path = load_policy(run)
     env, _ = _env(run)
     rows = []

@@ -8,6 +8,7 @@ requires identical terminations.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -155,6 +156,7 @@ def test_bfc_train_backend_warp_end_to_end(tmp_path):
 
     raw = yaml.safe_load(VELOCITY_SPEC.read_text(encoding="utf-8"))
     raw["robot"] = [str((VELOCITY_SPEC.parent / p).resolve()) for p in raw["robot"]]
+    raw["env"]["kwargs"] = {"episode_length_s": 1.0}  # 50-step evaluation episodes
     raw["trainer"] = {
         "algo": "rsl_rl.ppo",
         "num_envs": 4,
@@ -170,6 +172,15 @@ def test_bfc_train_backend_warp_end_to_end(tmp_path):
     assert "finished, 64 steps" in result.output
     assert read_lock(out / "lock.json").env.backend == "warp"
     assert yaml.safe_load((out / "spec.yaml").read_text(encoding="utf-8"))["env"]["backend"] == "warp"
+    # evaluated on its own backend and on MuJoCo's CPU one (sim-to-sim): the same episode to float32 precision
+    summaries = {}
+    for backend in ("warp", "mujoco"):
+        result = CliRunner().invoke(app, ["evaluate", str(out), "--episodes", "2", "--backend", backend])
+        assert result.exit_code == 0, result.output
+        summaries[backend] = json.loads((out / "eval" / "summary.json").read_text(encoding="utf-8"))
+        assert summaries[backend]["physics_backend"] == backend
+    for key in ("return_vanilla", "return_shaped", "energy_abs", "length"):
+        assert summaries["warp"]["mean"][key] == pytest.approx(summaries["mujoco"]["mean"][key], rel=1e-3), key
     # the CPU device is what this machine has; asking for CUDA without one is a user error before anything starts
     if not torch.cuda.is_available():
         result = CliRunner().invoke(app, ["train", str(spec), "--device", "cuda", "--out", str(tmp_path / "gpu")])
