@@ -19,16 +19,10 @@ from bfc.train.compare import RunRequest, compare
 from bfc.train.executor import PID_FILE, LocalExecutor, RayExecutor, make_executor
 from bfc.train.rundir import RunDir
 
+from .test_sweep import TINY_TRAINER
 from .test_train import CARTPOLE, spec_with_trainer
 
-TINY = {
-    "algo": "sb3.ppo",
-    "timesteps": 256,
-    "num_envs": 1,
-    "checkpoint_every": 128,
-    "eval_episodes": 1,
-    "hyperparameters": {"n_steps": 64, "batch_size": 32, "n_epochs": 1},
-}
+TINY = TINY_TRAINER
 LONG = TINY | {"timesteps": 4096}
 """Long enough (a few seconds of training) to be killed after its first checkpoint and before it finishes."""
 
