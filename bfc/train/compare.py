@@ -15,7 +15,6 @@ reported instead of silently dropped.
 from __future__ import annotations
 
 import os
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,7 @@ from typing import Any
 from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 from bfc.spec.load import load_spec
-from bfc.train.executor import Job, make_executor
+from bfc.train.executor import Job, make_executor, train_command
 from bfc.train.variants import ALIASES, VARIANTS
 
 __all__ = ["RunRequest", "compare", "parse_seeds", "plan_runs"]
@@ -67,9 +66,7 @@ class RunRequest:
 
     def command(self, spec: Path, timesteps: int | None) -> list[str]:
         """The ``bfc train`` command line of this run."""
-        cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec), "--variant", self.variant]
-        cmd += ["--seed", str(self.seed), "--out", str(self.out), "--resume"]
-        return cmd + (["--timesteps", str(timesteps)] if timesteps else [])
+        return train_command(spec, self.out, self.seed, timesteps, variant=self.variant)
 
 
 def plan_runs(out: Path, variants: list[str], seeds: list[int]) -> list[RunRequest]:

@@ -41,6 +41,7 @@ __all__ = [
     "RayExecutor",
     "make_executor",
     "run_attempt",
+    "train_command",
 ]
 
 BACKENDS = ("local", "ray")
@@ -95,6 +96,17 @@ class JobResult:
     def to_json(self) -> dict[str, Any]:
         """``{exit_code, attempts, error}`` for compare.json / sweep.json."""
         return {"exit_code": self.exit_code, "attempts": self.attempts, "error": self.error}
+
+
+def train_command(spec: Path, out: Path, seed: int, timesteps: int | None, variant: str | None = None) -> list[str]:
+    """``python -m bfc.cli train SPEC [--variant V] --seed S --out OUT --resume [--timesteps T]``.
+
+    The command of every job of ``bfc compare`` and ``bfc sweep``: with ``--resume``, a retry (or a rerun of the
+    whole command) continues the run from its newest checkpoint.
+    """
+    cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec)] + (["--variant", variant] if variant else [])
+    cmd += ["--seed", str(seed), "--out", str(out), "--resume"]
+    return cmd + (["--timesteps", str(timesteps)] if timesteps else [])
 
 
 # --------------------------------------------------------------------------------------------- one attempt

@@ -22,7 +22,6 @@ import json
 import math
 import os
 import re
-import sys
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -34,8 +33,8 @@ import yaml
 from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 from bfc.spec.load import LoadedSpec, load_spec, parse_spec
-from bfc.train.executor import Executor, Job, JobResult, make_executor
-from bfc.train.rundir import atomic_write_text
+from bfc.train.executor import Executor, Job, JobResult, make_executor, train_command
+from bfc.train.rundir import RunDir, atomic_write_text
 
 __all__ = [
     "DEFAULT_METRIC",
@@ -312,16 +311,15 @@ def point_spec(loaded: LoadedSpec, point: Mapping[str, float]) -> LoadedSpec:
 
 def _job(point_dir: Path, seed: int, timesteps: int | None, key: str) -> Job:
     """The ``bfc train ... --resume`` job of one (point, seed): the point's spec.yaml into its ``seed_<k>``."""
-    spec, out = point_dir / "spec.yaml", point_dir / f"seed_{seed}"
-    cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec), "--seed", str(seed), "--out", str(out), "--resume"]
-    return Job(key, cmd + (["--timesteps", str(timesteps)] if timesteps else []), out)
+    out = point_dir / f"seed_{seed}"
+    return Job(key, train_command(point_dir / "spec.yaml", out, seed, timesteps), out)
 
 
 def _run_progress(run_dir: Path) -> tuple[str | None, int | None, int | None]:
     """``(status, timesteps_done, timesteps)`` from the run's run.json (all None when it has none)."""
     try:
-        info = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        info = RunDir(run_dir).read_info()
+    except BfcError:
         return None, None, None
     return info.get("status"), info.get("timesteps_done"), info.get("timesteps")
 
