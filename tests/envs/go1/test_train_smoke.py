@@ -1,27 +1,14 @@
 """PPO smoke training of the bundled Go1 velocity spec: a few rsl-rl iterations on 8 envs."""
 
-from pathlib import Path
-
 import torch
-import yaml
 
 from bfc.train.run import train
 
-SPEC = Path(__file__).resolve().parents[3] / "specs" / "go1" / "velocity-exp.yaml"
+from .conftest import tiny_velocity_spec
 
 
 def test_ppo_smoke_on_the_bundled_go1_spec(tmp_path):
-    raw = yaml.safe_load(SPEC.read_text())
-    raw["robot"] = [str((SPEC.parent / p).resolve()) for p in raw["robot"]]
-    raw["trainer"] = {
-        "algo": "rsl_rl.ppo",
-        "num_envs": 8,
-        "timesteps": 3 * 8 * 16,
-        "checkpoint_every": 8 * 16,
-        "hyperparameters": {"num_steps_per_env": 16, "actor": {"hidden_dims": [32]}, "critic": {"hidden_dims": [32]}},
-    }
-    spec = tmp_path / "velocity-exp.yaml"
-    spec.write_text(yaml.safe_dump(raw))
+    spec = tiny_velocity_spec(tmp_path, num_envs=8, steps_per_env=16, iterations=3)
     run = train(spec, out=tmp_path / "run", seed=0)
     info = run.read_info()
     assert info["status"] == "finished" and info["timesteps_done"] == 384 and info["shaping"] is True

@@ -9,7 +9,6 @@ requires identical terminations.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,8 +21,9 @@ from bfc.envs.go1.physics import PhysicsBackend  # noqa: E402
 from bfc.envs.go1.randomization import DomainRandConfig  # noqa: E402
 from bfc.errors import BfcSpecError  # noqa: E402
 
+from .conftest import VELOCITY_SPEC, tiny_velocity_spec  # noqa: E402
+
 N = 4
-VELOCITY_SPEC = Path(__file__).resolve().parents[3] / "specs" / "go1" / "velocity-exp.yaml"
 
 
 def _pair(**kwargs: object) -> tuple[Go1VelocityEnv, Go1VelocityEnv]:
@@ -154,18 +154,10 @@ def test_bfc_train_backend_warp_end_to_end(tmp_path):
     from bfc.cli import app
     from bfc.compiler.lock import read_lock
 
-    raw = yaml.safe_load(VELOCITY_SPEC.read_text(encoding="utf-8"))
-    raw["robot"] = [str((VELOCITY_SPEC.parent / p).resolve()) for p in raw["robot"]]
-    raw["env"]["kwargs"] = {"episode_length_s": 1.0}  # 50-step evaluation episodes
-    raw["trainer"] = {
-        "algo": "rsl_rl.ppo",
-        "num_envs": 4,
-        "timesteps": 2 * 4 * 8,
-        "checkpoint_every": 4 * 8,
-        "hyperparameters": {"num_steps_per_env": 8, "actor": {"hidden_dims": [16]}, "critic": {"hidden_dims": [16]}},
-    }
-    spec = tmp_path / "velocity.yaml"
-    spec.write_text(yaml.safe_dump(raw), encoding="utf-8")
+    # 50-step evaluation episodes
+    spec = tiny_velocity_spec(
+        tmp_path, num_envs=4, steps_per_env=8, iterations=2, hidden=16, env_kwargs={"episode_length_s": 1.0}
+    )
     out = tmp_path / "run"
     result = CliRunner().invoke(app, ["train", str(spec), "--backend", "warp", "--out", str(out)])
     assert result.exit_code == 0, result.output
