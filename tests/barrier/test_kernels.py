@@ -71,8 +71,10 @@ def test_kernel_value_is_the_sum_of_per_entry_values(data, a, b):
 def test_quadratic_sign_inside_outside(data, a):
     s, lower, upper = data
     h = per_entry(quadratic, s, lower, upper, a=a)
-    inside = (s > lower) & (s < upper)
-    outside = (s < lower) | (s > upper)
+    # Within 1e-150 of a bound, a * (s - max) * (min - s) underflows to 0 (hypothesis finds s = 5e-324 at a
+    # bound of 0), so the strict sign holds from there on; the exponential twin below excludes 1e-6.
+    inside = (s > lower + 1e-150) & (s < upper - 1e-150)
+    outside = (s < lower - 1e-150) | (s > upper + 1e-150)
     assert np.all(h[inside] > 0)
     assert np.all(h[outside] < 0)
 
