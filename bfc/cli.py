@@ -82,32 +82,51 @@ def compile_command(
 @_user_errors
 def rollout_command(
     spec: Annotated[Path, typer.Argument(help="Spec YAML file.")],
-    steps: Annotated[int, typer.Option("--steps", min=1, help="Env steps to run.")] = 200,
+    steps: Annotated[
+        int, typer.Option("--steps", min=2, help="Env steps per probe (random, then zero actions).")
+    ] = 300,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the env and the random actions.")] = 0,
-    shaping: Annotated[
-        bool | None, typer.Option("--shaping/--no-shaping", help="Add the barrier or only log it (default: spec's).")
-    ] = None,
 ) -> None:
-    """Run SPEC's shaped env with random actions and print the sum of every reward term."""
+    """Probe SPEC's env with random and zero actions: barrier parts against the task reward, dh/dt bias per mode."""
     from rich.table import Table
 
-    from bfc.inject.rollout import random_rollout
+    from bfc.inject.rollout import PARTS, diagnose
 
-    summary = random_rollout(spec, steps=steps, seed=seed, shaping=shaping)
-    mode = {True: "on", False: "off", None: "as the spec says"}[shaping]
-    title = f"{spec}: {summary.steps} random steps, {summary.episodes} episode(s), shaping={mode}"
-    table = Table(title=title, title_justify="left")
-    table.add_column("term")
-    table.add_column("sum", justify="right")
-    table.add_column("per step", justify="right")
-    rows = [("reward (seen by the agent)", summary.reward), ("reward_vanilla", summary.reward_vanilla)]
-    rows += [("reward_barrier", summary.reward_barrier)]
-    rows += [(f"reward_barrier/{name}", value) for name, value in summary.terms.items()]
-    for name, value in rows:
-        table.add_row(name, f"{value:.4f}", f"{value / summary.steps:.4f}")
+    results = diagnose(spec, steps=steps, seed=seed)
     console = _console()
+    labels = {"task": "task reward", "gamma_h": "gamma * h", "hdot": "dh/dt term", "barrier": "barrier total r_BF"}
+    table = Table(title=f"{spec}: per-step reward parts (seed {seed})", title_justify="left")
+    table.add_column("part")
+    for d in results:
+        table.add_column(f"{d.actions}: mean", justify="right")
+        table.add_column(f"{d.actions}: mean |.|", justify="right")
+    for part in PARTS:
+        cells = [f"{v:.4g}" for d in results for v in (d.parts[part].mean, d.parts[part].mean_abs)]
+        table.add_row(labels[part], *cells)
     console.print(table)
-    console.print(f"min h = {summary.h_min:.4g}; steps with h < 0: {summary.steps_outside} of {summary.steps}")
+    for d in results:
+        console.print(
+            f"{d.actions} actions: {d.steps} steps, {d.episodes} episode(s), min h = {d.h_min:.4g}, "
+            f"steps outside the bounds: {d.steps_outside}"
+        )
+    bias = Table(
+        title="telescoping: sum_t (dh/dt) dt against sum over episodes of h(s_T) - h(s_0) (unweighted)",
+        title_justify="left",
+    )
+    for column in ("actions", "hdot", "sum (dh/dt) dt", "h_T - h_0", "error"):
+        bias.add_column(column, justify="left" if column in {"actions", "hdot"} else "right")
+    for d in results:
+        for t in d.telescoping:
+            bias.add_row(d.actions, t.mode, f"{t.sum_hdot_dt:.6g}", f"{t.delta_h:.6g}", f"{t.error:.3g}")
+    console.print(bias)
+    for d in results:
+        if d.barrier_dominates:
+            console.print(
+                f"[bold yellow]WARNING[/]: under {d.actions} actions the barrier's mean |r_BF| "
+                f"({d.parts['barrier'].mean_abs:.4g}) exceeds the task reward's ({d.parts['task'].mean_abs:.4g}); "
+                "the agent may be paid more for staying inside the bounds than for the task. Lower the weight or "
+                "delta.a, or set weight: auto."
+            )
 
 
 @app.command("train")

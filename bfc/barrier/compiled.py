@@ -1,8 +1,17 @@
 """A compiled barrier: constants laid out once, evaluated on batched observations.
 
 ``Barrier(obs, prev_obs)`` returns ``r_BF = sum_terms weight * (dh/dt + gamma * h)`` per env, each
-term by name, and each term's ``h``. It is pure: the finite-difference memory (the previous
-observation) is kept by the caller (the injection wrappers), which resets it at episode start.
+term by name, each term's ``h``, and the two parts of each term (``gamma * h`` and the ``dh/dt`` part)
+separately. It is pure: the memory of the previous observation is kept by the caller (the injection
+wrappers), which restarts it from the reset observation at every episode start.
+
+Three estimates of ``dh/dt`` (``hdot``):
+
+- ``analytic``: ``dh/ds(s_t) . v_t`` with ``v_t`` a velocity entry of the observation;
+- ``finite_difference``: ``dh/ds(s_t) . (s_t - s_{t-1}) / dt`` (the paper's written discretisation);
+- ``difference``: ``(h(s_t) - h(s_{t-1})) / dt``, the only one whose sum over an episode telescopes:
+  ``sum_t dh/dt * dt = h(s_T) - h(s_0)`` exactly, so it cannot pay a policy for motion that returns to
+  where it started. The first two are biased for a concave ``h`` and a coarse control period.
 """
 
 from __future__ import annotations
@@ -18,12 +27,17 @@ from array_api_compat import array_namespace, device, is_torch_array
 from bfc.barrier.kernels import Kernel, get_kernel
 from bfc.errors import BarrierNaNError
 
-__all__ = ["Barrier", "BarrierOutput", "BarrierTerm"]
+__all__ = ["HDOT_MODES", "Barrier", "BarrierOutput", "BarrierTerm"]
 
 Array = Any  # a NumPy ndarray or a torch.Tensor
 
 # States are clipped to this magnitude before a finite difference, so inf - inf never makes a NaN.
 _FINITE_DIFFERENCE_CLIP = 1.0e30
+
+HDOT_MODES = ("analytic", "finite_difference", "difference", "none")
+"""The ``dh/dt`` estimates a term can use (see the module docstring)."""
+PREVIOUS_MODES = frozenset({"finite_difference", "difference"})
+"""Modes that read the previous observation."""
 
 
 @dataclass(frozen=True)
@@ -53,7 +67,7 @@ class BarrierTerm:
     weight: float = 1.0
     """Multiplies the term's ``r_BF``."""
     hdot: str = "analytic"
-    """``analytic`` (uses ``velocity_indices``), ``finite_difference`` or ``none``."""
+    """``analytic`` (uses ``velocity_indices``), ``finite_difference``, ``difference`` or ``none``."""
     velocity_indices: tuple[int, ...] | None = None
     """Observation index of each entry's rate (analytic hdot). Length ``D``."""
     obs_offset: tuple[float, ...] | None = None
@@ -83,7 +97,7 @@ class BarrierTerm:
                 raise ValueError(f"barrier term {self.name!r}: {key} has {len(value)} entries, obs_indices has {d}")
         if self.hdot == "analytic" and self.velocity_indices is None:
             raise ValueError(f"barrier term {self.name!r}: analytic hdot needs velocity_indices")
-        if self.hdot not in {"analytic", "finite_difference", "none"}:
+        if self.hdot not in HDOT_MODES:
             raise ValueError(f"barrier term {self.name!r}: unknown hdot {self.hdot!r}")
 
     @property
@@ -102,11 +116,44 @@ class BarrierOutput:
     """Each term's contribution to ``reward`` (they sum to it). Shape: ``[N]`` each."""
     h: dict[str, Array]
     """Each term's barrier value ``h(s)``. Shape: ``[N]`` each."""
+    gamma_h: dict[str, Array] = field(default_factory=dict)
+    """Each term's ``gamma * h`` part of ``terms`` (weighted, times dt if scaled). Shape: ``[N]`` each."""
+    hdot: dict[str, Array] = field(default_factory=dict)
+    """Each term's ``dh/dt`` part of ``terms`` (weighted, times dt if scaled; 0 where the term has none).
+    ``terms[k] == gamma_h[k] + hdot[k]``. Shape: ``[N]`` each."""
+    rate: dict[str, Array] = field(default_factory=dict)
+    """Each term's unweighted ``dh/dt`` estimate (0 where it has none), for the telescoping check
+    ``sum_t rate * dt == h_T - h_0``. Shape: ``[N]`` each."""
 
     @property
     def h_total(self) -> Array:
         """Sum of ``h`` over terms. Shape: ``[N]``."""
         return sum(self.h.values())
+
+    @property
+    def gamma_h_total(self) -> Array:
+        """Sum of the ``gamma * h`` parts over terms. Shape: ``[N]``."""
+        return sum(self.gamma_h.values())
+
+    @property
+    def hdot_total(self) -> Array:
+        """Sum of the ``dh/dt`` parts over terms. Shape: ``[N]``."""
+        return sum(self.hdot.values())
+
+
+def _real(xp: Any, obs: Array, like: Array | None = None) -> Array:  # noqa: ANN401 - an array namespace
+    """``obs`` as a real floating array: integers in float64 (or ``like``'s dtype), float16 in float32.
+
+    float16 overflows at 65504, so ``exp`` of the guarded exponents (up to 30) and squared excesses would give
+    inf; computing in float32 keeps every reward finite.
+    """
+    if like is not None and obs.dtype != like.dtype:
+        return xp.astype(obs, like.dtype)
+    if not xp.isdtype(obs.dtype, "real floating"):
+        return xp.astype(obs, xp.float64)
+    if obs.dtype == xp.float16:
+        return xp.astype(obs, xp.float32)
+    return obs
 
 
 def _index(indices: tuple[int, ...]) -> slice | np.ndarray:
@@ -167,8 +214,8 @@ class Barrier:
 
     @property
     def needs_previous(self) -> bool:
-        """Whether any term uses finite differences (the caller must pass ``prev_obs``)."""
-        return any(t.hdot == "finite_difference" for t in self.terms)
+        """Whether any term reads the previous observation (the caller must pass ``prev_obs``)."""
+        return any(t.hdot in PREVIOUS_MODES for t in self.terms)
 
     @property
     def max_index(self) -> int:
@@ -239,28 +286,39 @@ class Barrier:
             BarrierNaNError: A constrained entry (or its rate) is NaN, with the entry's name and env index.
         """
         xp = array_namespace(obs)
-        if not xp.isdtype(obs.dtype, "real floating"):
-            obs = xp.astype(obs, xp.float64)
+        obs = _real(xp, obs)
         constants = self._constants(obs)
         scale = self.dt if self.scale_by_dt else 1.0
         terms: dict[str, Array] = {}
         hs: dict[str, Array] = {}
+        gamma_hs: dict[str, Array] = {}
+        hdots: dict[str, Array] = {}
+        rates: dict[str, Array] = {}
         total = None
         for term, c in zip(self.terms, constants, strict=True):
             s = self._physical(obs, c)
             h, dh_ds = c.kernel(s, c.lower, c.upper, **term.params)
-            r = h if term.gamma == 1.0 else term.gamma * h
-            rate = self._rate(term, c, obs, prev_obs, s)
-            if rate is not None:
-                r = r + xp.sum(dh_ds * xp.clip(rate, -term.max_rate, term.max_rate), axis=-1)
-            if term.weight * scale != 1.0:  # skipping a multiply by one saves a pass over [N] on big batches
-                r = r * (term.weight * scale)
+            factor = term.weight * scale
+            gamma_h = h if term.gamma == 1.0 else term.gamma * h
+            if factor != 1.0:  # skipping a multiply by one saves a pass over [N] on big batches
+                gamma_h = gamma_h * factor
+            rate = self._hdot(term, c, obs, prev_obs, s, h, dh_ds)
+            if rate is None:
+                rate = xp.zeros_like(h)
+                hdot = rate
+                r = gamma_h
+            else:
+                hdot = rate * factor if factor != 1.0 else rate
+                r = gamma_h + hdot
             terms[term.name] = r
             hs[term.name] = h
+            gamma_hs[term.name] = gamma_h
+            hdots[term.name] = hdot
+            rates[term.name] = rate
             total = r if total is None else total + r
         if self.check_nan and bool(xp.any(xp.isnan(total))):
             self._raise_nan(obs, prev_obs)
-        return BarrierOutput(reward=total, terms=terms, h=hs)
+        return BarrierOutput(reward=total, terms=terms, h=hs, gamma_h=gamma_hs, hdot=hdots, rate=rates)
 
     def excess(self, obs: Array) -> Array:
         """How far the constrained entries are outside their bounds, the largest over entries and terms.
@@ -272,8 +330,7 @@ class Barrier:
             ``max(0, s - upper, lower - s)`` over all entries (physical units). Shape: ``[N]``; 0 inside.
         """
         xp = array_namespace(obs)
-        if not xp.isdtype(obs.dtype, "real floating"):
-            obs = xp.astype(obs, xp.float64)
+        obs = _real(xp, obs)
         worst = None
         for c in self._constants(obs):
             s = self._physical(obs, c)
@@ -281,18 +338,32 @@ class Barrier:
             worst = e if worst is None else xp.maximum(worst, e)
         return xp.clip(worst, min=0.0)
 
-    def _rate(self, term: BarrierTerm, c: _TermConstants, obs: Array, prev_obs: Array | None, s: Array) -> Array | None:
+    def _hdot(
+        self,
+        term: BarrierTerm,
+        c: _TermConstants,
+        obs: Array,
+        prev_obs: Array | None,
+        s: Array,
+        h: Array,
+        dh_ds: Array,
+    ) -> Array | None:
+        """The term's unweighted ``dh/dt`` estimate, shape ``[N]``; None where it has none (no previous obs)."""
+        xp = array_namespace(obs)
         if term.hdot == "analytic":
             rate = obs[:, c.vel]
-            return rate * c.inv_velocity_scale if c.inv_velocity_scale is not None else rate
-        if term.hdot == "finite_difference" and prev_obs is not None:
-            xp = array_namespace(obs)
-            if not xp.isdtype(prev_obs.dtype, "real floating"):
-                prev_obs = xp.astype(prev_obs, obs.dtype)
-            clip = _FINITE_DIFFERENCE_CLIP
+            rate = rate * c.inv_velocity_scale if c.inv_velocity_scale is not None else rate
+        elif term.hdot in PREVIOUS_MODES and prev_obs is not None:
+            prev_obs = _real(xp, prev_obs, like=obs)
             s_prev = self._physical(prev_obs, c)
-            return (xp.clip(s, -clip, clip) - xp.clip(s_prev, -clip, clip)) / self.dt
-        return None
+            if term.hdot == "difference":
+                h_prev, _ = c.kernel(s_prev, c.lower, c.upper, **term.params)
+                return (h - h_prev) / self.dt  # the kernels' guards keep h finite, so this never makes a NaN
+            clip = _FINITE_DIFFERENCE_CLIP
+            rate = (xp.clip(s, -clip, clip) - xp.clip(s_prev, -clip, clip)) / self.dt
+        else:
+            return None
+        return xp.sum(dh_ds * xp.clip(rate, -term.max_rate, term.max_rate), axis=-1)
 
     def _raise_nan(self, obs: Array, prev_obs: Array | None) -> None:
         """Find the first NaN among the constrained entries and name it."""
@@ -304,7 +375,7 @@ class Barrier:
             sources = [("state", values, term.obs_indices)]
             if term.hdot == "analytic":
                 sources.append(("rate", values, term.velocity_indices))
-            elif term.hdot == "finite_difference" and prev is not None:
+            elif term.hdot in PREVIOUS_MODES and prev is not None:
                 sources.append(("previous state", prev, term.obs_indices))
             for what, array, indices in sources:
                 bad = np.isnan(array[:, list(indices)])

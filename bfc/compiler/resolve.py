@@ -319,6 +319,10 @@ def _resolve_barrier(
         entries = _index_entries(barrier, where, info, problems)
         if entries is None:
             return None
+    if barrier.hdot == "difference" and barrier.velocity_indices is not None:
+        notes = ["velocity_indices are not used: hdot: difference takes (h(s_t) - h(s_{t-1})) / dt"]
+    else:
+        notes = []
     if barrier.hdot == "analytic":
         no_rate = [e.name for e in entries if e.velocity_index is None]
         if no_rate:
@@ -346,12 +350,13 @@ def _resolve_barrier(
     if bounded is None:
         return None
     checked, warnings = _check_nominal(barrier, where, bounded, problems)
+    warnings = notes + warnings
     return ResolvedBarrier(
         name=barrier.name,
         kernel=kernel,
         params=params,
         gamma=barrier.gamma,
-        weight=barrier.weight,
+        weight=1.0 if barrier.weight == "auto" else barrier.weight,  # auto: calibrated once every term resolved
         hdot=barrier.hdot,
         max_rate=barrier.max_rate,
         entries=checked,
@@ -387,6 +392,10 @@ def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
         if resolved is not None:
             barriers.append(resolved)
     problems.raise_if_any(loaded.path)
+    if any(b.weight == "auto" for b in spec.barriers):
+        from bfc.compiler.calibrate import calibrate_weights
+
+        barriers = calibrate_weights(barriers, spec.barriers, spec.env, float(dt), spec.scale_by_dt, loaded.path)
     return ResolvedSpec(
         bfc_version=__version__,
         spec_file=loaded.path.name if loaded.path is not None else None,

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from bfc.spec.models import EnvSpec
 
-__all__ = ["BoundProvenance", "ResolvedBarrier", "ResolvedEntry", "ResolvedSpec"]
+__all__ = ["BoundProvenance", "Calibration", "ResolvedBarrier", "ResolvedEntry", "ResolvedSpec"]
 
 
 class _Model(BaseModel):
@@ -55,6 +55,19 @@ class ResolvedEntry(_Model):
     provenance: BoundProvenance
 
 
+class Calibration(_Model):
+    """Where a ``weight: auto`` came from: the probe rollout and the two magnitudes it measured."""
+
+    target: float = Field(description="Wanted ratio mean |r_BF| / mean |r_task| under the probe.")
+    steps: int = Field(description="Env steps of the probe (all envs together).")
+    seed: int = Field(description="Seed of the probe's resets and random actions.")
+    actions: Literal["random"] = Field(default="random", description="Actions of the probe.")
+    episodes: int = Field(description="Episodes the probe started (one per env at least).")
+    task_mean_abs: float = Field(description="Mean |task reward| per step under the probe.")
+    barrier_mean_abs: float = Field(description="Mean |r_BF| per step of this term at weight 1 (times dt if scaled).")
+    weight: float = Field(description="target * task_mean_abs / barrier_mean_abs.")
+
+
 class ResolvedBarrier(_Model):
     """One barrier term with everything explicit."""
 
@@ -63,7 +76,12 @@ class ResolvedBarrier(_Model):
     params: dict[str, float] = Field(description="Kernel keyword parameters, guards included.")
     gamma: float
     weight: float
-    hdot: Literal["analytic", "finite_difference", "none"]
+    calibration: Calibration | None = Field(
+        default=None,
+        exclude_if=lambda value: value is None,  # absent from dumps when unset: older locks keep their hashes
+        description="The probe that set the weight (weight: auto), else absent.",
+    )
+    hdot: Literal["analytic", "finite_difference", "difference", "none"]
     max_rate: float
     entries: list[ResolvedEntry]
     warnings: list[str] = Field(default_factory=list, description="Problems reported but allowed by the spec.")

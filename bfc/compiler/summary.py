@@ -88,6 +88,16 @@ def render_summary(resolved: ResolvedSpec, lock_path: str | None = None) -> Grou
     parts: list = [head]
     for barrier in resolved.barriers:
         parts.append(_barrier_table(barrier))
+        c = barrier.calibration
+        if c is not None:
+            parts.append(
+                Text(
+                    f"weight: auto [{barrier.name}] = {c.weight:.6g}: probe of {c.steps} random-action steps (seed "
+                    f"{c.seed}, {c.episodes} episode(s)): mean |r_task| = {c.task_mean_abs:.4g}, mean |r_BF| at "
+                    f"weight 1 = {c.barrier_mean_abs:.4g}, target ratio {c.target:g}",
+                    style="cyan",
+                )
+            )
         for warning in barrier.warnings:
             parts.append(Text(f"WARNING [{barrier.name}]: {warning}", style="bold yellow"))
     footer = f"hash {resolved.content_hash()[:16]}"

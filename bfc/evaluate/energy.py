@@ -7,7 +7,12 @@ version ``sum_t sum_j |dtheta_j * tau_j|`` (work in either direction costs a rea
 - MuJoCo envs: ``dtheta`` is the change of each actuated joint's ``qpos`` over the step and ``tau`` its
   ``qfrc_actuator`` (joint space, gear included) after the step. Exact for torque (``motor``) actuators
   whose control is held over the step, which is the case in Gymnasium's MuJoCo envs.
-- CartPole: the cart force ``F = +/- force_mag`` times the cart's displacement.
+- CartPole: the cart force ``F = +/- force_mag`` times the displacement it causes, ``F * xdot_{t+1} * tau``.
+  Gymnasium's CartPole integrates with explicit Euler (``x_{t+1} = x_t + tau * xdot_t``), so the cart's
+  displacement over a step comes from the velocity *before* the force acts; ``sum F * dx`` pairs each force
+  with the previous step's motion and came out at the same -9.75 J for every balancing policy. The velocity
+  after the step, ``xdot_{t+1} = xdot_t + tau * xddot(F)``, is the motion the force produces (and with
+  ``kinematics_integrator="semi-implicit euler"`` it is exactly ``dx / tau``).
 """
 
 from __future__ import annotations
@@ -63,20 +68,21 @@ class MujocoEnergy:
 
 
 class CartPoleEnergy:
-    """Work of CartPole's cart force: ``F * dx`` with ``F = +force_mag`` (action 1) or ``-force_mag``."""
+    """Work of CartPole's cart force: ``F * xdot_{t+1} * tau`` with ``F = +force_mag`` (action 1) or ``-force_mag``.
+
+    (A hand-computed case is in ``tests/evaluate/test_energy.py``.)
+    """
 
     def __init__(self, unwrapped: Any) -> None:  # noqa: ANN401 - CartPoleEnv
         self.env = unwrapped
-        self._x = 0.0
 
     def before(self) -> None:
-        """Store the cart position."""
-        self._x = float(self.env.state[0])
+        """Nothing to remember: the work depends on the state after the step only."""
 
     def after(self, action: Any) -> tuple[float, float]:  # noqa: ANN401
         """Work of the cart force over the step."""
         force = self.env.force_mag if int(action) == 1 else -self.env.force_mag
-        work = force * (float(self.env.state[0]) - self._x)
+        work = force * float(self.env.state[1]) * float(self.env.tau)
         return work, abs(work)
 
 

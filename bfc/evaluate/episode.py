@@ -24,6 +24,8 @@ EPISODE_FIELDS = (
     "return_shaped",
     "return_vanilla",
     "return_barrier",
+    "return_barrier_gamma_h",
+    "return_barrier_hdot",
     "energy",
     "energy_abs",
     "mean_velocity",
@@ -64,7 +66,8 @@ class EpisodeMetrics(gym.Wrapper):
         self._reset_sums()
 
     def _reset_sums(self) -> None:
-        self._sums = dict.fromkeys(("shaped", "vanilla", "barrier", "energy", "energy_abs", "velocity"), 0.0)
+        keys = ("shaped", "vanilla", "barrier", "gamma_h", "hdot", "energy", "energy_abs", "velocity")
+        self._sums = dict.fromkeys(keys, 0.0)
         self._terms = dict.fromkeys(self._term_keys, 0.0)
         self._length = 0
         self._velocity_steps = 0
@@ -88,6 +91,8 @@ class EpisodeMetrics(gym.Wrapper):
         s["shaped"] += float(reward)
         s["vanilla"] += info["reward_vanilla"]
         s["barrier"] += info["reward_barrier"]
+        s["gamma_h"] += info["reward_barrier_gamma_h"]
+        s["hdot"] += info["reward_barrier_hdot"]
         for key in self._term_keys:
             self._terms[key] += info[key]
         if self.meter is not None:
@@ -122,6 +127,8 @@ class EpisodeMetrics(gym.Wrapper):
             "return_shaped": s["shaped"],
             "return_vanilla": s["vanilla"],
             "return_barrier": s["barrier"],
+            "return_barrier_gamma_h": s["gamma_h"],
+            "return_barrier_hdot": s["hdot"],
             "energy": energy,
             "energy_abs": s["energy_abs"] if self.meter is not None else math.nan,
             "mean_velocity": velocity,

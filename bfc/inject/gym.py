@@ -5,6 +5,8 @@
 - ``reward_vanilla``: the env's own reward;
 - ``reward_barrier``: the barrier reward ``r_BF`` (summed over terms);
 - ``reward_barrier/<name>``: each term's ``r_BF`` (they sum to ``reward_barrier``);
+- ``reward_barrier_gamma_h`` and ``reward_barrier_hdot``: the ``gamma * h`` and ``dh/dt`` parts of
+  ``reward_barrier`` (they sum to it), so a log shows which part pays the agent;
 - ``h``: the barrier value ``h(s)`` summed over terms, and ``h/<name>`` per term.
 
 With ``shaping=True`` the returned reward is ``reward_vanilla + reward_barrier``; with ``shaping=False``
@@ -27,7 +29,8 @@ __all__ = ["BarrierReward"]
 class BarrierReward(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Add ``r_BF = dh/dt + gamma * h(s')`` to each step's reward, evaluated on the observation reached.
 
-    For finite-difference terms the previous observation is remembered and reset at every ``reset``.
+    For ``finite_difference`` and ``difference`` terms the previous observation is remembered; ``reset`` restarts
+    it from the reset observation, so an episode's first step differences against where it started.
 
     Example:
         >>> import bfc
@@ -70,6 +73,9 @@ class BarrierReward(gym.Wrapper, gym.utils.RecordConstructorArgs):
         vanilla = float(reward)
         info["reward_vanilla"] = vanilla
         info["reward_barrier"] = total
+        gamma_h = self._evaluate.gamma_h[0] if len(terms) == 1 else sum(self._evaluate.gamma_h)
+        info["reward_barrier_gamma_h"] = gamma_h
+        info["reward_barrier_hdot"] = total - gamma_h
         if len(terms) == 1:  # the common case, without the loops
             info[self._info_keys[0]] = total
             info["h"] = info[self._h_keys[0]] = hs[0]

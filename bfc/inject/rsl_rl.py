@@ -4,12 +4,13 @@ rsl-rl-lib 5.x conventions: ``get_observations()`` and ``step()`` return a ``Ten
 groups (here one group, ``"policy"``); ``extras["time_outs"]`` flags time-outs for bootstrapping;
 ``extras["log"]`` holds values to log, under keys containing ``"/"`` (logged as they are).
 
-Logged per step (means over envs): ``step/reward_vanilla``, ``step/reward_barrier``,
+Logged per step (means over envs): ``step/reward_vanilla``, ``step/reward_barrier``, its two parts
+``step/reward_barrier_gamma_h`` and ``step/reward_barrier_hdot``,
 ``step/reward_barrier/<name>``, ``step/h/<name>``, ``step/action_change`` (mean ``|a_t - a_{t-1}|``),
 ``step/violation`` (fraction of envs with a constrained entry outside its bounds), and the env's own log
 (reward terms, ``energy``); per finished episode (bfc sums episodes itself, Isaac Lab style):
-``episode/reward_vanilla``, ``episode/reward_barrier``, ``episode/reward_barrier/<name>`` and, where the env
-logs them, ``episode/energy`` and ``episode/energy_abs``.
+``episode/reward_vanilla``, ``episode/reward_barrier`` (and its two parts), ``episode/reward_barrier/<name>`` and,
+where the env logs them, ``episode/energy`` and ``episode/energy_abs``.
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ class RslRlVecEnv(VecEnv):
         self._lengths = torch.zeros(n, dtype=torch.long, device=self.device)
         self._prev_actions = torch.zeros(n, env.num_actions, device=self.device)
         self._logs_energy = False
-        keys = ["reward_vanilla", "reward_barrier", *[f"reward_barrier/{t}" for t in barrier.names]]
+        keys = ["reward_vanilla", "reward_barrier", "reward_barrier_gamma_h", "reward_barrier_hdot"]
+        keys += [f"reward_barrier/{t}" for t in barrier.names]
         keys += ["energy", "energy_abs", "violating_steps", "action_change", "max_excess"]
         self._episode_sums = {key: torch.zeros(n, device=self.device) for key in keys}
 
@@ -122,6 +124,7 @@ class RslRlVecEnv(VecEnv):
         dones = out.terminated | out.truncated
 
         step_values = {"reward_vanilla": vanilla, "reward_barrier": barrier.reward}
+        step_values |= {"reward_barrier_gamma_h": barrier.gamma_h_total, "reward_barrier_hdot": barrier.hdot_total}
         step_values |= {f"reward_barrier/{k}": v for k, v in barrier.terms.items()}
         sums = self._episode_sums
         for key, value in step_values.items():

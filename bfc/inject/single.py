@@ -19,7 +19,7 @@ from bfc.barrier.compiled import _FINITE_DIFFERENCE_CLIP, Barrier, BarrierTerm
 
 __all__ = ["SingleObservationBarrier"]
 
-TermResult = tuple[float, float]  # (r_BF of the term, h of the term)
+TermResult = tuple[float, float, float]  # (r_BF of the term, h of the term, its weighted gamma * h part)
 TermFn = Callable[[np.ndarray, np.ndarray | None], TermResult]
 
 
@@ -80,17 +80,24 @@ def _exponential_fn(term: BarrierTerm, dt: float) -> TermFn:
     rate = _rate_fn(term, dt, doubled=True)  # [-v, v], so that z . rate = e_lo . v - e_hi . v
     gamma, weight, ab = term.gamma, term.weight, a * b
 
-    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+    def exponents(obs: np.ndarray) -> np.ndarray:
         z = obs.take(idx2)
         np.maximum(z, low_clip, out=z)
         np.minimum(z, high_clip, out=z)
         np.multiply(z, sign, out=z)
         np.add(z, offset, out=z)
         np.exp(z, out=z)
+        return z
+
+    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+        z = exponents(obs)
         h = a * (d - z.dot(ones))
-        v = rate(obs, prev)
-        r = gamma * h if v is None else gamma * h + ab * z.dot(v)
-        return float(r * weight), float(h)
+        if term.hdot == "difference":
+            hdot = 0.0 if prev is None else (h - a * (d - exponents(prev).dot(ones))) / dt
+        else:
+            v = rate(obs, prev)
+            hdot = 0.0 if v is None else ab * z.dot(v)
+        return float((gamma * h + hdot) * weight), float(h), float(gamma * h * weight)
 
     return evaluate
 
@@ -105,14 +112,25 @@ def _quadratic_fn(term: BarrierTerm, dt: float) -> TermFn:
     rate = _rate_fn(term, dt, doubled=False)
     gamma, weight = term.gamma, term.weight
 
-    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+    def clipped(obs: np.ndarray) -> np.ndarray:
         s = obs.take(idx)
         np.maximum(s, low_clip, out=s)
         np.minimum(s, high_clip, out=s)
+        return s
+
+    def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
+        s = clipped(obs)
         h = a * (s - upper).dot(lower - s)
-        v = rate(obs, prev)
-        r = gamma * h if v is None else gamma * h + a * (mid2 - 2.0 * s).dot(v)
-        return float(r * weight), float(h)
+        if term.hdot == "difference":
+            if prev is None:
+                hdot = 0.0
+            else:
+                s_prev = clipped(prev)
+                hdot = (h - a * (s_prev - upper).dot(lower - s_prev)) / dt
+        else:
+            v = rate(obs, prev)
+            hdot = 0.0 if v is None else a * (mid2 - 2.0 * s).dot(v)
+        return float((gamma * h + hdot) * weight), float(h), float(gamma * h * weight)
 
     return evaluate
 
@@ -122,18 +140,24 @@ def _general_fn(barrier: Barrier, term: BarrierTerm) -> TermFn:
 
     def evaluate(obs: np.ndarray, prev: np.ndarray | None) -> TermResult:
         out = one(obs[None], None if prev is None else prev[None])
-        return float(out.reward[0]), float(out.h[term.name][0])
+        return float(out.reward[0]), float(out.h[term.name][0]), float(out.gamma_h[term.name][0])
 
     return evaluate
 
 
 class SingleObservationBarrier:
-    """``(obs [D_obs], prev_obs [D_obs] | None) -> (reward, [r_BF per term], [h per term])`` as Python floats."""
+    """``(obs [D_obs], prev_obs [D_obs] | None) -> (reward, [r_BF per term], [h per term])`` as Python floats.
+
+    After each call, :attr:`gamma_h` holds each term's weighted ``gamma * h`` part of its ``r_BF`` (the rest is
+    the ``dh/dt`` part), as :class:`bfc.barrier.BarrierOutput` has them.
+    """
 
     def __init__(self, barrier: Barrier) -> None:
         self.barrier = barrier
         self._scale = barrier.dt if barrier.scale_by_dt else 1.0
         self._fns: list[TermFn] = []
+        self.gamma_h: list[float] = []
+        """Each term's weighted ``gamma * h`` of the last call (times dt if scaled)."""
         for term in barrier.terms:
             plain = not any(
                 v is not None and any(x != default for x in v)
@@ -154,16 +178,21 @@ class SingleObservationBarrier:
         """
         if not isinstance(obs, np.ndarray) or obs.dtype != np.float64:
             obs = np.asarray(obs, dtype=np.float64)
-        terms, hs = [], []
+        if prev is not None and (not isinstance(prev, np.ndarray) or prev.dtype != np.float64):
+            prev = np.asarray(prev, dtype=np.float64)
+        terms, hs, gamma_hs = [], [], []
         total = 0.0
         scale = self._scale
         for fn in self._fns:
-            r, h = fn(obs, prev)
+            r, h, gamma_h = fn(obs, prev)
             if scale != 1.0:
                 r *= scale
+                gamma_h *= scale
             terms.append(r)
             hs.append(h)
+            gamma_hs.append(gamma_h)
             total += r
+        self.gamma_h = gamma_hs
         if self.barrier.check_nan and math.isnan(total):
             self.barrier(obs[None], None if prev is None else prev[None])  # raises, naming the entry
         return total, terms, hs

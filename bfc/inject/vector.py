@@ -1,7 +1,7 @@
 """Vector-env version of :class:`bfc.inject.gym.BarrierReward`: the barrier is computed once, batched over sub-envs.
 
-Autoreset is handled for every Gymnasium autoreset mode, so finite-difference terms never difference
-across an episode boundary and the reset transition itself is not shaped:
+Autoreset is handled for every Gymnasium autoreset mode, so ``finite_difference`` and ``difference`` terms never
+difference across an episode boundary and the reset transition itself is not shaped:
 
 - ``NEXT_STEP`` (default): the step after a done returns a reset observation with reward 0; those
   sub-envs get barrier reward 0 and their memory restarts from that observation.
@@ -77,10 +77,12 @@ class BarrierReward(VectorWrapper, gym.utils.RecordConstructorArgs):
         skip = self._needs_reset if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
         barrier_reward = out.reward
         terms = out.terms
+        gamma_h, hdot = out.gamma_h_total, out.hdot_total
         if skip is not None and skip.any():
             keep = ~skip
             barrier_reward = barrier_reward * keep
             terms = {k: v * keep for k, v in terms.items()}
+            gamma_h, hdot = gamma_h * keep, hdot * keep
         # Memory for the next step: the observation the policy acts on next.
         self._prev_obs = obs64.copy()
         done = np.logical_or(terminated, truncated)
@@ -90,6 +92,7 @@ class BarrierReward(VectorWrapper, gym.utils.RecordConstructorArgs):
         info = dict(info)
         everywhere = np.ones(self.num_envs, dtype=bool)
         values = {"reward_vanilla": vanilla, "reward_barrier": barrier_reward, "h": out.h_total}
+        values |= {"reward_barrier_gamma_h": gamma_h, "reward_barrier_hdot": hdot}
         values |= {f"reward_barrier/{k}": v for k, v in terms.items()}
         values |= {f"h/{k}": v for k, v in out.h.items()}
         for key, value in values.items():

@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 __all__ = [
     "BarrierSpec",
     "BoundsFromRobot",
+    "CalibrationSpec",
     "CustomBarrierSpec",
     "EnvSpec",
     "ExponentialBarrierSpec",
@@ -85,6 +86,19 @@ class ExponentialDelta(_Model):
     b: float = Field(gt=0, description="Steepness delta_b of the exponential barrier.")
 
 
+class CalibrationSpec(_Model):
+    """How ``weight: auto`` is measured: a probe rollout with random actions, fixed seed."""
+
+    target: float = Field(
+        default=0.1,
+        gt=0,
+        le=1.0e3,
+        description="The term's mean |r_BF| under the probe is set to target times the task reward's mean |r|.",
+    )
+    steps: int = Field(default=2000, ge=10, le=1_000_000, description="Env steps of the probe (all envs together).")
+    seed: int = Field(default=0, ge=0, description="Seed of the probe's env resets and random actions.")
+
+
 class _BarrierCommon(_Model):
     name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$", description="Name of the term in logs and info.")
     joints: str | list[str] | None = Field(
@@ -101,11 +115,21 @@ class _BarrierCommon(_Model):
         description="{from: robot, soft_factor, margin}, or explicit [[min, max], ...] per entry (or one pair)."
     )
     gamma: float = Field(default=1.0, gt=0, description="Weight gamma of h in r_BF = dh/dt + gamma * h(s).")
-    weight: float = Field(default=1.0, ge=0, description="Multiplies this term's r_BF before it is added.")
-    hdot: Literal["analytic", "finite_difference", "none"] = Field(
+    weight: float | Literal["auto"] = Field(
+        default=1.0,
+        description="Multiplies this term's r_BF before it is added; 'auto' measures it (see calibration) so the "
+        "barrier's magnitude is a set fraction of the task reward's.",
+    )
+    calibration: CalibrationSpec | None = Field(
+        default=None,
+        description="Probe of weight: auto: {target: 0.1, steps: 2000, seed: 0} (those defaults when omitted).",
+    )
+    hdot: Literal["analytic", "finite_difference", "difference", "none"] = Field(
         default="analytic",
-        description="dh/dt from velocity entries of the state (analytic), from (s_t - s_{t-1}) / dt "
-        "(finite_difference, reset at episode start), or left out (none: r_BF = gamma * h).",
+        description="dh/dt as dh/ds(s_t) . v_t from velocity entries of the state (analytic), as "
+        "dh/ds(s_t) . (s_t - s_{t-1}) / dt (finite_difference), as (h(s_t) - h(s_{t-1})) / dt (difference: sums "
+        "to h_T - h_0 over an episode, unbiased), or left out (none: r_BF = gamma * h). The previous state "
+        "restarts from the reset observation at every episode start.",
     )
     max_rate: float = Field(
         default=1.0e4,
@@ -140,11 +164,33 @@ class _BarrierCommon(_Model):
                 f"@velocity_indices: {len(self.velocity_indices)} entries but 'indices' has {len(self.indices)} "
                 "| fix: give one velocity index per index"
             )
+        if self.calibration is not None and self.weight != "auto":
+            raise ValueError(
+                "@calibration: 'calibration' applies to weight: auto only | fix: set weight: auto, or remove "
+                "calibration"
+            )
         if isinstance(self.bounds, BoundsFromRobot) and self.joints is None:
             raise ValueError(
                 "@bounds: 'from: robot' needs 'joints' | fix: name joints, or give explicit [[min, max], ...]"
             )
         return self
+
+    @field_validator("weight", mode="before")
+    @classmethod
+    def _weight_number_or_auto(cls, value: Any) -> Any:  # noqa: ANN401 - raw YAML
+        # One message at 'weight' instead of one per branch of the float | 'auto' union.
+        if value == "auto":
+            return value
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(
+                f"must be a number >= 0 or 'auto', got {value!r} | fix: give e.g. weight: 0.1 or weight: auto"
+            )
+        if not value >= 0:
+            raise ValueError(
+                f"Input should be greater than or equal to 0 (got {value!r}) | fix: give a weight >= 0 (0 turns the "
+                "term off), or weight: auto"
+            )
+        return float(value)
 
     @field_validator("bounds")
     @classmethod

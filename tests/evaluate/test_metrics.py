@@ -55,16 +55,24 @@ def test_mujoco_energy_is_displacement_times_actuator_torque():
     assert work_abs == pytest.approx(float(np.abs(expected).sum()), rel=1e-5)
 
 
-def test_cartpole_energy_is_force_times_displacement():
+def test_cartpole_energy_pairs_the_force_with_the_motion_it_causes():
+    # Hand-computed: cart at rest moving at 0.5 m/s, pole upright and still, push +10 N for one 0.02 s step.
+    # Gymnasium's equations: temp = F / m_total; theta_acc = -temp / (l (4/3 - m_pole / m_total));
+    # x_acc = temp - m_pole l theta_acc / m_total; xdot' = xdot + tau x_acc.
     env = gym.make("CartPole-v1")
     env.reset(seed=0)
+    env.unwrapped.state = np.array([0.0, 0.5, 0.0, 0.0])
     meter = energy_meter_for(env)
     assert isinstance(meter, CartPoleEnergy)
-    x0 = env.unwrapped.state[0]
     meter.before()
-    env.step(0)
-    work, work_abs = meter.after(0)
-    assert work == pytest.approx(-10.0 * (env.unwrapped.state[0] - x0))
+    env.step(1)
+    work, work_abs = meter.after(1)
+    temp = 10.0 / 1.1
+    theta_acc = -temp / (0.5 * (4.0 / 3.0 - 0.1 / 1.1))
+    x_acc = temp - 0.05 * theta_acc / 1.1
+    xdot_next = 0.5 + 0.02 * x_acc  # 0.69512...
+    assert xdot_next == pytest.approx(0.695122, abs=1e-6)
+    assert work == pytest.approx(10.0 * xdot_next * 0.02)  # 0.139 J; sum F dx would say 10 * 0.5 * 0.02 = 0.1 J
     assert work_abs == pytest.approx(abs(work))
 
 
