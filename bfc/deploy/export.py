@@ -175,17 +175,12 @@ def _check_go1_obs_names(names: tuple[str, ...], n: int, env_id: str) -> None:
 
 def _go1_layout(resolved: Any) -> dict[str, Any]:  # noqa: ANN401 - a ResolvedSpec
     """Observation, action, gains and rates read from the run's own env (one env, evaluation mode)."""
-    import inspect
-
     from bfc.envs.go1.model import JOINT_NAMES, TORQUE_LIMITS
-    from bfc.envs.registry import _BATCHED as registered  # noqa: N811 - the registry table
-    from bfc.envs.registry import make_batched_env, resolve_entry_point
+    from bfc.envs.registry import make_eval_batched_env
 
-    factory = resolve_entry_point(registered[resolved.env.id])
-    extra = {"eval_mode": True} if "eval_mode" in inspect.signature(factory).parameters else {}
-    if resolved.env.backend is not None:
-        extra["backend"] = "mujoco"  # the layout is the same on every physics backend
-    env = make_batched_env(resolved.env, num_envs=1, **extra)
+    # The layout is the same on every physics backend; the CPU one skips warp's kernel compile.
+    extra = {"backend": "mujoco"} if resolved.env.backend is not None else {}
+    env = make_eval_batched_env(resolved.env, num_envs=1, **extra)
     try:
         n = int(env.num_actions)
         default = [float(v) for v in env.default_joint_pos.cpu()]

@@ -11,7 +11,7 @@ from bfc.envs.batched import BatchedEnv
 from bfc.errors import BfcSpecError
 from bfc.spec.models import EnvSpec
 
-__all__ = ["batched_env_ids", "make_batched_env", "register_batched_env"]
+__all__ = ["batched_env_ids", "make_batched_env", "make_eval_batched_env", "register_batched_env"]
 
 BatchedFactory = Callable[..., BatchedEnv]
 _BATCHED: dict[str, str] = {}
@@ -81,3 +81,19 @@ def make_batched_env(env_spec: EnvSpec, num_envs: int | None = None, device: str
             field="env.kwargs",
             fix="check the keyword arguments against the env's constructor",
         ) from e
+
+
+def make_eval_batched_env(env_spec: EnvSpec, num_envs: int, **overrides: Any) -> Any:  # noqa: ANN401
+    """:func:`make_batched_env` in evaluation mode, for evaluation, export and periodic evaluation.
+
+    ``eval_mode=True`` where the env takes it: domain randomisation, observation noise and pushes off.
+
+    Raises:
+        BfcSpecError: As :func:`make_batched_env`.
+    """
+    ids = batched_env_ids()
+    if env_spec.id in ids:
+        factory = resolve_entry_point(_BATCHED[env_spec.id])
+        if "eval_mode" in inspect.signature(factory).parameters:
+            overrides = {"eval_mode": True, **overrides}
+    return make_batched_env(env_spec, num_envs=num_envs, **overrides)

@@ -9,7 +9,6 @@ action change, violations).
 from __future__ import annotations
 
 import copy
-import inspect
 from typing import Any
 
 from bfc.compiler.compile import compile_barrier
@@ -44,43 +43,26 @@ def evaluate_batched(
     import torch
     from rsl_rl.runners import OnPolicyRunner
 
-    from bfc.envs.registry import _BATCHED as registered  # noqa: N811 - the registry table
-    from bfc.envs.registry import make_batched_env, resolve_entry_point
-    from bfc.inject.rsl_rl import RslRlVecEnv
+    from bfc.envs.registry import make_eval_batched_env
+    from bfc.inject.rsl_rl import RslRlVecEnv, run_policy_episodes
     from bfc.train.config import TrainerSpec
     from bfc.train.rsl_rl import rsl_rl_config
 
     info = run.read_info()
     resolved = read_lock(run.lock)
     barrier = compile_barrier(resolved)
-    factory = resolve_entry_point(registered[resolved.env.id])
-    extra = {"eval_mode": True} if "eval_mode" in inspect.signature(factory).parameters else {}
     env_spec = resolved.env if backend is None else resolved.env.model_copy(update={"backend": backend})
-    batched = make_batched_env(env_spec, num_envs=episodes, **extra)
-    rows: list[dict[str, Any]] = []
-    seen: set[int] = set()
-
-    def sink(finished: list[dict[str, Any]]) -> None:
-        for row in finished:
-            if row["env"] not in seen:
-                seen.add(row["env"])
-                rows.append(row)
-
-    batched.reset(seed=seed)
-    env = RslRlVecEnv(batched, barrier, shaping=bool(info["shaping"]), episode_sink=sink)
+    batched = make_eval_batched_env(env_spec, num_envs=episodes)
+    env = RslRlVecEnv(batched, barrier, shaping=bool(info["shaping"]))
     trainer = TrainerSpec.model_validate(info["trainer"])
     runner = OnPolicyRunner(env, copy.deepcopy(rsl_rl_config(trainer)), log_dir=None, device="cpu")
     path = _policy_path(run)
     runner.alg.load(torch.load(path, weights_only=True, map_location="cpu"), None, True)
     policy = runner.get_inference_policy(device="cpu")
-    obs = env.get_observations()
-    with torch.inference_mode():
-        for _ in range(int(batched.max_episode_length) + 1):
-            obs, _, _, _ = env.step(policy(obs))
-            if len(seen) == episodes:
-                break
-    close = getattr(batched, "close", None)
-    if close is not None:
-        close()
-    rows.sort(key=lambda r: r["env"])
+    try:
+        rows = run_policy_episodes(env, policy, seed)
+    finally:
+        close = getattr(batched, "close", None)
+        if close is not None:
+            close()
     return [{"episode": r["env"], "seed": seed} | r for r in rows], str(path.relative_to(run.root))

@@ -17,7 +17,7 @@ from bfc.barrier.compiled import Barrier
 from bfc.evaluate.energy import energy_meter_for
 from bfc.evaluate.metrics import actuation_coefficient
 
-__all__ = ["EPISODE_FIELDS", "EpisodeMetrics"]
+__all__ = ["EPISODE_FIELDS", "EVAL_SEED", "EpisodeMetrics", "run_episodes"]
 
 EPISODE_FIELDS = (
     "length",
@@ -140,3 +140,25 @@ class EpisodeMetrics(gym.Wrapper):
         }
         row |= {key.replace("reward_", "return_"): value for key, value in self._terms.items()}
         return row
+
+
+EVAL_SEED = 20_000
+"""Seed of the first episode of every periodic evaluation (the same starts each time, so points compare)."""
+
+
+def run_episodes(model: Any, env: gym.Env, episodes: int, seed: int = EVAL_SEED) -> list[dict[str, Any]]:  # noqa: ANN401
+    """Run ``episodes`` deterministic episodes of ``model`` in an :class:`EpisodeMetrics`-wrapped env.
+
+    Returns:
+        One row per episode: ``episode``, ``seed`` and the :data:`bfc.evaluate.episode.EPISODE_FIELDS`.
+    """
+    rows = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        while True:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                rows.append({"episode": k, "seed": seed + k} | info["bfc_episode"])
+                break
+    return rows

@@ -22,6 +22,7 @@ import numpy as np
 from bfc.compiler.compile import compile_barrier
 from bfc.compiler.lock import read_lock, write_json_atomic
 from bfc.errors import BfcError
+from bfc.evaluate.episode import run_episodes
 from bfc.train.rundir import RunDir
 
 __all__ = ["STABILISE_ANGLES", "energy_to_stabilise", "evaluate_run", "load_policy"]
@@ -156,17 +157,9 @@ def evaluate_run(
         )
     model, model_path = load_policy(run)
     env, _ = _env(run)
-    rows = []
     extra: dict[str, Any] = {}
     try:
-        for k in range(episodes):
-            obs, _ = env.reset(seed=seed + k)
-            while True:
-                action, _ = model.predict(obs, deterministic=True)
-                obs, _, terminated, truncated, step_info = env.step(action)
-                if terminated or truncated:
-                    rows.append({"episode": k, "seed": seed + k} | step_info["bfc_episode"])
-                    break
+        rows = run_episodes(model, env, episodes, seed)
         if type(env.unwrapped).__name__ == "CartPoleEnv":
             extra["stabilise"] = energy_to_stabilise(model, env)
     finally:

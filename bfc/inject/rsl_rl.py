@@ -25,7 +25,7 @@ from tensordict import TensorDict
 from bfc.barrier.compiled import Barrier
 from bfc.envs.batched import BatchedEnv
 
-__all__ = ["RslRlVecEnv"]
+__all__ = ["RslRlVecEnv", "run_policy_episodes"]
 
 
 class RslRlVecEnv(VecEnv):
@@ -112,6 +112,8 @@ class RslRlVecEnv(VecEnv):
         self._obs = self.env.reset()
         for value in self._episode_sums.values():
             value.zero_()
+        self._lengths.zero_()
+        self._prev_actions.zero_()
         return self._wrap(self._obs)
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
@@ -160,3 +162,37 @@ class RslRlVecEnv(VecEnv):
         self._lengths[finished] = 0
         extras = {"time_outs": out.truncated, "log": log}
         return self._wrap(out.obs), reward, dones, extras
+
+
+def run_policy_episodes(
+    env: RslRlVecEnv,
+    policy: Callable[[TensorDict], torch.Tensor],
+    seed: int,
+) -> list[dict[str, Any]]:
+    """One episode per env of ``env`` under ``policy`` (deterministic if the policy is), all envs in parallel.
+
+    The env is reset with ``seed`` first, so repeated calls evaluate the same starts. Its episode sink is
+    borrowed for the call and given back.
+
+    Returns:
+        Each env's first episode row (as :class:`RslRlVecEnv` writes them), in env order.
+    """
+    rows: dict[int, dict[str, Any]] = {}
+
+    def sink(finished: list[dict[str, Any]]) -> None:
+        for row in finished:
+            rows.setdefault(row["env"], row)
+
+    own_sink, env.episode_sink = env.episode_sink, sink
+    try:
+        # Resets inside inference mode too: the env's tensors become inference tensors on the first call.
+        with torch.inference_mode():
+            env.env.reset(seed=seed)
+            obs = env.reset()
+            for _ in range(int(env.max_episode_length) + 1):
+                obs, _, _, _ = env.step(policy(obs))
+                if len(rows) == env.num_envs:
+                    break
+    finally:
+        env.episode_sink = own_sink
+    return [rows[k] for k in sorted(rows)]

@@ -32,7 +32,16 @@ class TrainerSpec(BaseModel):
     action_noise: float | None = Field(
         default=None, ge=0, description="TD3/SAC: std of Gaussian exploration noise, as a fraction of the action range."
     )
-    eval_episodes: int = Field(default=5, ge=1, description="Episodes `bfc evaluate` runs by default.")
+    eval_episodes: int = Field(
+        default=5, ge=1, description="Episodes `bfc evaluate` runs by default, and each periodic evaluation."
+    )
+    eval_every: int | None = Field(
+        default=None,
+        ge=1,
+        description="Every this many env steps, evaluate the policy deterministically for eval_episodes episodes "
+        "(fixed seeds 20000, 20001, ...) and append the rows to the run's evals.jsonl; reports draw learning "
+        "curves, time to target and energy at matched velocity from them. Omitted: no periodic evaluation.",
+    )
 
 
 def parse_trainer(raw: dict[str, Any] | None, file: str | None) -> TrainerSpec:

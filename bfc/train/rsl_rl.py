@@ -23,6 +23,9 @@ from bfc.train.config import TrainerSpec
 from bfc.train.distributed import World
 from bfc.train.rundir import RunDir
 
+EVAL_SEED = 20_000
+"""Seed of every periodic evaluation's reset (as :data:`bfc.evaluate.episode.EVAL_SEED` for SB3 runs)."""
+
 __all__ = ["DEFAULT_RSL_RL_CFG", "rsl_rl_config", "train_rsl_rl"]
 
 DEFAULT_RSL_RL_CFG: dict[str, Any] = {
@@ -166,11 +169,60 @@ def train_rsl_rl(
     log_dir = str(run.tensorboard) if world.is_main else None  # rsl-rl logs from rank 0 only, too
     try:
         runner = Runner(env, copy.deepcopy(cfg), log_dir=log_dir, device=device)  # joins the other ranks
+        evaluator = _PeriodicEval(compiled, trainer, shaping, run, device) if world.is_main else None
         return _learn(
-            runner, env, compiled, run, world, device, iterations, every, steps_per_iteration, gather_episodes
-        )
+            runner, env, compiled, run, world, device, iterations, every, steps_per_iteration, gather_episodes,
+            evaluator,
+        )  # fmt: skip
     finally:
         distributed.shutdown()
+
+
+class _PeriodicEval:
+    """Deterministic episodes of the current policy every ``trainer.eval_every`` steps, into evals.jsonl.
+
+    Runs on rank 0 only, on its own env in evaluation mode (``trainer.eval_episodes`` envs, one episode each,
+    the same seeds every time), so training envs and their episode bookkeeping are untouched.
+    """
+
+    def __init__(self, compiled: CompiledSpec, trainer: TrainerSpec, shaping: bool, run: RunDir, device: str) -> None:
+        self.compiled, self.trainer, self.shaping, self.run, self.device = compiled, trainer, shaping, run, device
+        self.every = trainer.eval_every
+        self.next_step: int | None = None
+        self.env: Any = None
+
+    def iterations_to_next(self, done: int, steps_per_iteration: int) -> int:
+        """Iterations until the step count reaches the next multiple of ``eval_every`` (huge when never)."""
+        if self.every is None:
+            return 1 << 62
+        step = done * steps_per_iteration
+        if self.next_step is None:
+            self.next_step = (step // self.every + 1) * self.every
+        return max(1, -(-(self.next_step - step) // steps_per_iteration))
+
+    def due(self, step: int) -> bool:
+        """Whether ``step`` reached the next multiple of ``eval_every`` (then the one after becomes next)."""
+        if self.next_step is None or step < self.next_step:
+            return False
+        self.next_step = (step // self.every + 1) * self.every
+        return True
+
+    def __call__(self, runner: Any, step: int) -> None:  # noqa: ANN401 - OnPolicyRunner
+        """Evaluate the runner's current policy and append the rows (then put the policy back in train mode)."""
+        from bfc.envs.registry import make_eval_batched_env
+        from bfc.inject.rsl_rl import RslRlVecEnv, run_policy_episodes
+
+        if self.env is None:
+            env_spec = self.compiled.resolved.env
+            batched = make_eval_batched_env(env_spec, num_envs=self.trainer.eval_episodes, device=self.device)
+            self.env = RslRlVecEnv(batched, self.compiled.barrier, shaping=self.shaping)
+        policy = runner.get_inference_policy(device=self.device)
+        now = time.time()
+        rows = run_policy_episodes(self.env, policy, EVAL_SEED)
+        runner.alg.train_mode()
+        self.run.append_evals(
+            [r | {"timesteps": step, "wall_time": now, "episode": r["env"], "seed": EVAL_SEED} for r in rows]
+        )
 
 
 def _learn(
@@ -184,6 +236,7 @@ def _learn(
     every: int,
     steps_per_iteration: int,
     gather_episodes: Callable[[], None],
+    evaluator: _PeriodicEval | None = None,
 ) -> Path:
     """The checkpointed learn loop of :func:`train_rsl_rl` (every rank runs it; rank 0 writes)."""
     import torch
@@ -205,11 +258,17 @@ def _learn(
             run.truncate_episodes(step)
     accounted = time.time()
     while done < iterations:
-        chunk = min(every, iterations - done)
+        chunk = min(every - done % every, iterations - done)
+        if evaluator is not None:
+            chunk = min(chunk, evaluator.iterations_to_next(done, steps_per_iteration))
         runner.current_learning_iteration = done
         runner.learn(chunk, init_at_random_ep_len=done == 0)
         done += chunk
         step = done * steps_per_iteration
+        if evaluator is not None and evaluator.due(step):
+            evaluator(runner, step)
+        if done % every and done < iterations:
+            continue  # an evaluation stop between checkpoints
         gather_episodes()  # before the checkpoint, so a resume from it keeps exactly the rows up to it
         if world.is_main:
             state = extra | {"timesteps": step, "iterations_done": done}

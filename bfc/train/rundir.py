@@ -7,6 +7,8 @@ Files (relative to the run directory):
 - ``run.json``: identity, variant, seed, trainer config, versions, progress, status, wall time;
 - ``episodes.jsonl``: one row per training episode (source of truth; appended, flushed);
 - ``episodes.csv``: the same rows as CSV (rewritten at every checkpoint and at the end);
+- ``evals.jsonl``: one row per deterministic evaluation episode run during training every ``trainer.eval_every``
+  steps (``timesteps`` is the step count of the policy evaluated; same fields as ``bfc evaluate``'s rows);
 - ``tb/``: TensorBoard events;
 - ``checkpoints/``: ``ckpt_<step>_steps.zip`` (+ ``.buffer.pkl`` replay buffer) for SB3, ``ckpt_<step>_steps.pt``
   for rsl-rl; written atomically (temp + rename), the newest two kept;
@@ -61,6 +63,38 @@ def atomic_write_text(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _append_jsonl(path: Path, rows: Iterable[dict[str, Any]]) -> None:
+    rows = list(rows)
+    if not rows:
+        return
+    with path.open("a", encoding="utf-8") as f:
+        for row in rows:
+            # NaN (no velocity, no energy meter) becomes null: strict JSON readers reject NaN.
+            clean = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
+            f.write(json.dumps(clean) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def _read_jsonl(path: Path) -> list[dict[str, Any]]:
+    if not path.is_file():
+        return []
+    rows = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            rows.append(json.loads(line))
+        except ValueError:
+            continue
+    return rows
+
+
+def _truncate_jsonl(path: Path, after_timestep: int) -> int:
+    rows = _read_jsonl(path)
+    kept = [r for r in rows if r["timesteps"] <= after_timestep]
+    atomic_write_text(path, "".join(json.dumps(r) + "\n" for r in kept))
+    return len(rows) - len(kept)
 
 
 @dataclass(frozen=True)
@@ -144,37 +178,36 @@ class RunDir:
         info = self.read_info()
         self.write_info(info | {"wall_time_s": float(info.get("wall_time_s", 0.0)) + seconds})
 
+    @property
+    def evals_jsonl(self) -> Path:
+        """Periodic deterministic evaluations during training, one episode a line."""
+        return self.root / "evals.jsonl"
+
     def append_episodes(self, rows: Iterable[dict[str, Any]]) -> None:
         """Append rows to episodes.jsonl and flush them to disk."""
-        rows = list(rows)
-        if not rows:
-            return
-        with self.episodes_jsonl.open("a", encoding="utf-8") as f:
-            for row in rows:
-                # NaN (no velocity, no energy meter) becomes null: strict JSON readers reject NaN.
-                clean = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
-                f.write(json.dumps(clean) + "\n")
-            f.flush()
-            os.fsync(f.fileno())
+        _append_jsonl(self.episodes_jsonl, rows)
+
+    def append_evals(self, rows: Iterable[dict[str, Any]]) -> None:
+        """Append periodic-evaluation rows to evals.jsonl and flush them to disk."""
+        _append_jsonl(self.evals_jsonl, rows)
 
     def read_episodes(self) -> list[dict[str, Any]]:
         """All rows of episodes.jsonl (a torn last line, from a kill mid-write, is skipped)."""
-        if not self.episodes_jsonl.is_file():
-            return []
-        rows = []
-        for line in self.episodes_jsonl.read_text(encoding="utf-8").splitlines():
-            try:
-                rows.append(json.loads(line))
-            except ValueError:
-                continue
-        return rows
+        return _read_jsonl(self.episodes_jsonl)
+
+    def read_evals(self) -> list[dict[str, Any]]:
+        """All rows of evals.jsonl (empty for runs without periodic evaluation)."""
+        return _read_jsonl(self.evals_jsonl)
 
     def truncate_episodes(self, after_timestep: int) -> int:
-        """Drop rows logged after ``after_timestep`` (they belong to steps a resume repeats); return how many."""
-        rows = self.read_episodes()
-        kept = [r for r in rows if r["timesteps"] <= after_timestep]
-        atomic_write_text(self.episodes_jsonl, "".join(json.dumps(r) + "\n" for r in kept))
-        return len(rows) - len(kept)
+        """Drop episode and eval rows logged after ``after_timestep`` (a resume repeats those steps).
+
+        Returns:
+            How many episode rows were dropped.
+        """
+        if self.evals_jsonl.is_file():
+            _truncate_jsonl(self.evals_jsonl, after_timestep)
+        return _truncate_jsonl(self.episodes_jsonl, after_timestep)
 
     def write_csv(self) -> None:
         """Rewrite episodes.csv from episodes.jsonl."""

@@ -28,15 +28,19 @@ def _algo_class(algo: str) -> Any:  # noqa: ANN401 - an SB3 algorithm class
 def _make_vec_env(compiled: CompiledSpec, shaping: bool, num_envs: int, seed: int) -> Any:  # noqa: ANN401
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from bfc.evaluate.episode import EpisodeMetrics
-    from bfc.inject.factory import make_env
-
     def factory() -> Any:  # noqa: ANN401
-        return EpisodeMetrics(make_env(compiled, shaping=shaping), compiled.barrier)
+        return _metered_env(compiled, shaping)
 
     vec = DummyVecEnv([factory] * num_envs)
     vec.seed(seed)
     return vec
+
+
+def _metered_env(compiled: CompiledSpec, shaping: bool) -> Any:  # noqa: ANN401
+    from bfc.evaluate.episode import EpisodeMetrics
+    from bfc.inject.factory import make_env
+
+    return EpisodeMetrics(make_env(compiled, shaping=shaping), compiled.barrier)
 
 
 def _save_atomic(save: Any, path: Path) -> None:  # noqa: ANN401 - a callable writing to a path
@@ -47,7 +51,9 @@ def _save_atomic(save: Any, path: Path) -> None:  # noqa: ANN401 - a callable wr
     os.replace(tmp, path)
 
 
-def _callback(run: RunDir, trainer: TrainerSpec, progress: TrainingProgress) -> Any:  # noqa: ANN401
+def _callback(
+    run: RunDir, trainer: TrainerSpec, progress: TrainingProgress, compiled: CompiledSpec, shaping: bool
+) -> Any:  # noqa: ANN401
     from stable_baselines3.common.callbacks import BaseCallback
 
     class BfcCallback(BaseCallback):
@@ -56,6 +62,33 @@ def _callback(run: RunDir, trainer: TrainerSpec, progress: TrainingProgress) -> 
         def __init__(self) -> None:
             super().__init__()
             self.accounted = time.time()  # wall time up to here is already in run.json
+            self.eval_env: Any = None
+            self.next_eval: int | None = None
+
+        def _on_training_start(self) -> None:
+            every = trainer.eval_every
+            if every is not None:
+                self.next_eval = (int(self.num_timesteps) // every + 1) * every
+
+        def periodic_eval(self) -> None:
+            """Deterministic episodes of the current policy, appended to evals.jsonl (and to TensorBoard)."""
+            from bfc.evaluate.episode import EVAL_SEED, run_episodes
+
+            if self.eval_env is None:
+                self.eval_env = _metered_env(compiled, shaping)
+            step = int(self.num_timesteps)
+            rows = [{"timesteps": step, "wall_time": time.time()} | row
+                    for row in run_episodes(self.model, self.eval_env, trainer.eval_episodes, EVAL_SEED)]  # fmt: skip
+            run.append_evals(rows)
+            for key in ("return_vanilla", "mean_velocity", "energy", "energy_abs", "length"):
+                values = [r[key] for r in rows if isinstance(r.get(key), int | float) and math.isfinite(r[key])]
+                if values:
+                    self.logger.record(f"eval/{key}", float(np.mean(values)))
+            progress.note(f"eval at {step}: return {np.mean([r['return_vanilla'] for r in rows]):.1f}")
+
+        def _on_training_end(self) -> None:
+            if self.eval_env is not None:
+                self.eval_env.close()
 
         def account(self) -> None:
             now = time.time()
@@ -77,6 +110,9 @@ def _callback(run: RunDir, trainer: TrainerSpec, progress: TrainingProgress) -> 
                 run.append_episodes(rows)
                 progress.episode(rows[-1])
             progress.advance(int(self.num_timesteps))
+            if self.next_eval is not None and self.num_timesteps >= self.next_eval:
+                self.periodic_eval()
+                self.next_eval += trainer.eval_every
             if self.num_timesteps % trainer.checkpoint_every < self.training_env.num_envs:
                 self.checkpoint()
             return True
@@ -153,7 +189,7 @@ def train_sb3(
     remaining = max(timesteps - int(model.num_timesteps), 0)
     progress = TrainingProgress(total=timesteps, done=int(model.num_timesteps), title=run.root.name)
     progress.note(note)
-    callback = _callback(run, trainer, progress)
+    callback = _callback(run, trainer, progress, compiled, shaping)
     with progress:
         if remaining:
             model.learn(
