@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from bfc.errors import BfcError
-from bfc.evaluate.metrics import timesteps_to_reach
+from bfc.evaluate import paper_metrics
 
 __all__ = [
     "BOOT_SEED",
@@ -107,6 +107,8 @@ class RunRecord:
     """eval/summary.json, when the run was evaluated."""
     eval_note: str = ""
     """Why a finished run has no evaluation."""
+    evals: list[dict[str, Any]] = field(default_factory=list)
+    """Periodic-evaluation rows (evals.jsonl; empty for runs trained without ``eval_every``)."""
     exit_code: int | None = None
     """Exit code of the run's last attempt, as ``bfc compare`` recorded it (None: not recorded, e.g. still running)."""
     attempts: int | None = None
@@ -239,6 +241,7 @@ def read_run(
     else:
         state, detail = "running", f"run.json status {status}; no exit code recorded (still training, or killed)"
     record = RunRecord(variant, seed, root, state, detail, info, run.read_episodes(), exit_code=code, attempts=attempts)
+    record.evals = run.read_evals()
     if record.finished:
         record.eval_summary, record.eval_note = _read_eval(root, evaluate)
     return record
@@ -380,10 +383,11 @@ def binned_curve(timesteps: np.ndarray, values: np.ndarray, budget: int, n_bins:
     return forward_fill(curve)
 
 
-def run_curve(record: RunRecord, metric: str, budget: int) -> np.ndarray:
-    """:func:`binned_curve` of one training-episode field of a run. Shape: ``[N_BINS]``."""
-    t = [_num(row.get("timesteps")) for row in record.episodes]
-    v = [_num(row.get(metric)) for row in record.episodes]
+def run_curve(record: RunRecord, metric: str, budget: int, source: str = "training episodes") -> np.ndarray:
+    """:func:`binned_curve` of one field of a run's training episodes (or periodic evaluations). Shape: ``[N_BINS]``."""
+    rows = record.evals if source == "periodic evaluations" else record.episodes
+    t = [_num(row.get("timesteps")) for row in rows]
+    v = [_num(row.get(metric)) for row in rows]
     return binned_curve(np.asarray(t), np.asarray(v), budget)
 
 
@@ -468,19 +472,7 @@ def _stabilise_curves(records: list[RunRecord], label: str) -> dict[str, Any]:
             "ci_high": np.atleast_1d(high).tolist(), "stabilised": stabilised, "runs": len(runs)}  # fmt: skip
 
 
-def _relative_time(
-    times: dict[str, dict[str, float]], variant: str, reference: str, finished: dict[str, int]
-) -> dict[str, Any]:
-    """Relative time to the target of a variant (mean over the seeds that reached it, over vanilla's)."""
-    own, ref = _finite(list(times[variant].values())), _finite(list(times[reference].values()))
-    point, low, high = bootstrap_ratio(own, ref, _rng(f"relative_time/{variant}"))
-    return _interval(
-        point, low, high, reached=int(own.size), n=finished[variant], reference_reached=int(ref.size),
-        reference_n=finished[reference], mean_timesteps=float(own.mean()) if own.size else math.nan,
-    )  # fmt: skip
-
-
-def _run_entry(record: RunRecord, time_to_target: float) -> dict[str, Any]:
+def _run_entry(record: RunRecord, time_to_target: dict[str, float]) -> dict[str, Any]:
     return {
         "state": record.state,
         "detail": record.detail,
@@ -492,11 +484,76 @@ def _run_entry(record: RunRecord, time_to_target: float) -> dict[str, Any]:
         "exit_code": record.exit_code,
         "attempts": record.attempts,
         "time_to_target": time_to_target,
+        "periodic_evals": len({row.get("timesteps") for row in record.evals}),
     }
 
 
 def _first(records: list[RunRecord], key: str) -> Any:  # noqa: ANN401
     return next((r.info[key] for r in records if r.info.get(key)), None)
+
+
+def _eval_rows(record: RunRecord) -> list[dict[str, Any]]:
+    return (record.eval_summary or {}).get("per_episode") or []
+
+
+def _velocity_energy_points(record: RunRecord, source: str) -> tuple[np.ndarray, np.ndarray]:
+    rows = record.evals if source == "periodic evaluations" else record.episodes
+    v = np.asarray([_num(r.get("mean_velocity")) for r in rows], dtype=np.float64)
+    e = np.asarray([_num(r.get("energy")) for r in rows], dtype=np.float64)
+    return v, e
+
+
+def _paper_section(
+    by_variant: dict[str, list[RunRecord]], finished: dict[str, list[RunRecord]], reference: str, mode: str
+) -> dict[str, Any]:
+    """The :mod:`bfc.evaluate.paper_metrics` numbers of the env's mode (see the module docstring)."""
+    evaluated = {v: [r for r in rs if r.evaluated] for v, rs in by_variant.items()}
+    if mode == "stabilise":
+        runs = {v: [r.eval_summary["stabilise"] for r in rs if r.eval_summary.get("stabilise")]
+                for v, rs in evaluated.items()}  # fmt: skip
+        return {"stabilised_starts": paper_metrics.stabilised_starts(runs, reference, _rng)}
+    if mode != "velocity":
+        return {}
+    episodes = {
+        v: [
+            (np.asarray([_num(e.get("energy")) for e in _eval_rows(r)]),
+             np.asarray([_num(e.get("mean_velocity")) for e in _eval_rows(r)]))
+            for r in rs
+        ]
+        for v, rs in evaluated.items()
+    }  # fmt: skip
+    runs = [r for rs in finished.values() for r in rs]
+    source = "periodic evaluations" if runs and all(r.evals for r in runs) else "training episodes"
+    points = {v: [_velocity_energy_points(r, source) for r in rs] for v, rs in finished.items()}
+    return {
+        "pooled_actuation": paper_metrics.pooled_actuation(episodes, reference, _rng),
+        "matched_velocity": paper_metrics.matched_velocity(points, reference, _rng, source),
+    }
+
+
+def _headline(
+    paper: dict[str, Any],
+    mode: str,
+    variant: str,
+    relative_key: str,
+    point: float,
+    low: float,
+    high: float,
+    own: list[float],
+    ref: list[float],
+) -> dict[str, Any]:
+    """The relative energy number a report leads with, and what it is."""
+    if mode == "velocity":
+        rel = paper["pooled_actuation"][variant]["relative"]
+        return rel | {"what": "pooled actuation coefficient mean E / mean v^2, variant / reference"}
+    if mode == "stabilise":
+        entry = paper["stabilised_starts"][variant]
+        what = (f"energy to stabilise over the {len(entry['common_angles'])} start(s) every run of both variants "
+                "stabilised, variant / reference")  # fmt: skip
+        return entry["relative_energy"] | {"what": what, "common_starts": len(entry["common_angles"])}
+    return _interval(point, low, high, n=len(_finite(own)), reference_n=len(_finite(ref))) | {
+        "what": "eval energy per step sum |dq tau| / length, variant / reference"
+    }
 
 
 def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
@@ -517,13 +574,19 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
 
     curves = {name: _training_curves(finished, name, budget) for name in dict.fromkeys((metric, *CURVE_FIELDS))}
     ends = bin_ends(budget)
-    ref_curve = np.asarray(curves[metric][reference]["mean"], dtype=np.float64)
-    target = float(np.nanmax(ref_curve)) if np.isfinite(ref_curve).any() else math.nan
-    target_at = float(ends[int(np.nanargmax(ref_curve))]) if math.isfinite(target) else math.nan
-    times = {
-        v: {str(r.seed): timesteps_to_reach(ends, run_curve(r, metric, budget), target) for r in rs}
-        for v, rs in finished.items()
+    every_finished = [r for rs in finished.values() for r in rs]
+    curve_source = (
+        "periodic evaluations" if every_finished and all(r.evals for r in every_finished) else "training episodes"
+    )
+    run_curves = {
+        v: {str(r.seed): run_curve(r, metric, budget, curve_source) for r in rs} for v, rs in finished.items()
     }
+    thresholds = paper_metrics.threshold_times(run_curves, ends, reference, _rng)
+    if curve_source == "periodic evaluations":
+        curves["eval/" + metric] = {
+            v: _curve_stats(np.array(list(c.values())).reshape(len(c), N_BINS), f"curve/eval/{metric}/{v}")
+            for v, c in run_curves.items()
+        }
 
     # What the relative energy column compares: the actuation coefficient E / v^2 (walkers), the energy to
     # stabilise (CartPole), or, for envs with neither (Go1 tracking tasks), the eval energy sum |dq * tau|.
@@ -541,9 +604,9 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
     }[mode]
     extra_fields = {"velocity": (), "stabilise": ("energy_to_stabilise",), "energy": ("energy_abs_per_step", "length")}
     eval_names = (*EVAL_FIELDS, *extra_fields[mode])
-    n_finished = {v: len(rs) for v, rs in finished.items()}
     stats = {v: {name: _eval_stats(by_variant[v], name, f"eval/{name}/{v}") for name in eval_names} for v in variants}
     ref = list(stats[reference][energy_name]["per_seed"].values())
+    paper = _paper_section(by_variant, finished, reference, mode)
     table: dict[str, Any] = {}
     for v in variants:
         own = list(stats[v][energy_name]["per_seed"].values())
@@ -552,7 +615,8 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
             "seeds_finished": [r.seed for r in finished[v]],
             "seeds_evaluated": [r.seed for r in by_variant[v] if r.evaluated],
             relative_key: _interval(point, low, high, n=len(_finite(own)), reference_n=len(_finite(ref))),
-            "relative_time": _relative_time(times, v, reference, n_finished),
+            "headline": _headline(paper, mode, v, relative_key, point, low, high, own, ref),
+            "time_to_target": {f: thresholds[f]["variants"][v] for f in thresholds},
             "eval": stats[v],
         }
     return {
@@ -572,14 +636,24 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
         "curve_metric": metric,
         "energy_metric": energy_name,
         "relative_key": relative_key,
-        "target": target,
-        "target_at": target_at,
+        "curve_source": curve_source,
+        "targets": {f: thresholds[f]["target"] for f in thresholds},
         "bin_ends": ends.tolist(),
         "bootstrap": {"resamples": N_BOOT, "seed": BOOT_SEED, "ci": CI},
         "runs": {
-            v: {str(r.seed): _run_entry(r, times[v].get(str(r.seed), math.nan)) for r in by_variant[v]}
+            v: {
+                str(r.seed): _run_entry(
+                    r,
+                    {
+                        f: thresholds[f]["variants"].get(v, {}).get("per_seed", {}).get(str(r.seed), math.nan)
+                        for f in thresholds
+                    },  # fmt: skip
+                )
+                for r in by_variant[v]
+            }
             for v in variants
-        },  # fmt: skip
+        },
+        "paper": paper,
         "table": table,
         "curves": curves,
         "stabilise": {v: _stabilise_curves(by_variant[v], f"stabilise/{v}") for v in variants}

@@ -94,14 +94,15 @@ def _status_section(s: dict[str, Any]) -> list[str]:
 def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
     ref = s["reference"]
     mode = s.get("mode", "velocity" if s["has_velocity"] else "stabilise")
-    goal = "best velocity" if s["has_velocity"] else "best return"
     first = {
-        "velocity": "rel. actuation coef.",
-        "stabilise": "rel. energy to stabilise",
+        "velocity": "rel. actuation coef., pooled",
+        "stabilise": "rel. energy to stabilise, common starts",
         "energy": "rel. energy per step (abs)",
     }
-    heads = ["variant", "seeds (eval)", f"{first[mode]} [95% CI]", f"rel. time to {ref}'s {goal} [95% CI]",
-             f"reached target ({ref})"]  # fmt: skip
+    heads = ["variant", "seeds (eval)", f"{first[mode]} [95% CI]"]
+    heads += {"velocity": ["rel. actuation coef., per-episode mean [95% CI]"],
+              "stabilise": ["starts stabilised (runs)"], "energy": []}[mode]  # fmt: skip
+    heads += [f"rel. time to {float(f):.0%} of {ref}'s final [95% CI] (seeds reached)" for f in s["targets"]]
     fields = {
         "velocity": ["mean_velocity"],
         "stabilise": ["energy_to_stabilise"],
@@ -109,60 +110,108 @@ def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
     }[mode]
     heads += {
         "velocity": ["velocity (m/s)"],
-        "stabilise": ["energy to stabilise (J)"],
+        "stabilise": ["energy to stabilise, own stabilised starts (J)"],
         "energy": ["energy_abs per step (J)", "episode length"],
     }[mode]
     heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "action change", "violation fraction"]
     return heads, [*fields, "energy", "energy_abs", "return_vanilla", "action_change", "violation_fraction"]
 
 
+def _time_cell(s: dict[str, Any], v: str, fraction: str) -> str:
+    t = s["table"][v]["time_to_target"][fraction]
+    ref = s["table"][s["reference"]]["time_to_target"][fraction]
+    counts = f"({t['reached']}/{t['n']}; {s['reference']} {ref['reached']}/{ref['n']})"
+    if v == s["reference"]:
+        return f"1 (reference) ({t['reached']}/{t['n']})"
+    if not t["reached"]:
+        return f"not reached {counts}"
+    if not ref["reached"]:
+        return f"{s['reference']} did not reach it {counts}"
+    return f"{_fmt_interval(t['relative'])} {counts}"
+
+
 def _table_row(s: dict[str, Any], v: str, fields: list[str]) -> str:
     row = s["table"][v]
-    rel, time = row[s["relative_key"]], row["relative_time"]
+    mode = s.get("mode", "velocity" if s["has_velocity"] else "stabilise")
+    head, legacy = row["headline"], row[s["relative_key"]]
     n_seeds = len(s["seeds"])
     if v == s["reference"]:
-        rel_cell, time_cell = "1 (reference)", "1 (reference)"
+        rel_cell = "1 (reference)"
+    elif mode == "stabilise" and not head.get("common_starts"):
+        rel_cell = "– (no start stabilised by every run of both)"
     else:
-        rel_cell = _fmt_interval(rel) if rel["n"] and rel["reference_n"] else "–"
-        time_cell = _fmt_interval(time) if time["reached"] and time["reference_reached"] else "not reached"
-        time_cell = time_cell if time["n"] and time["reference_n"] else "–"
-    reached = f"{time['reached']}/{time['n']} ({time['reference_reached']}/{time['reference_n']})"
-    cells = [v, f"{len(row['seeds_evaluated'])}/{n_seeds}", rel_cell, time_cell, reached]
+        rel_cell = _fmt_interval(head) if head["n"] and head["reference_n"] else "–"
+    cells = [v, f"{len(row['seeds_evaluated'])}/{n_seeds}", rel_cell]
+    if mode == "velocity":
+        cells.append("1 (reference)" if v == s["reference"] else
+                     _fmt_interval(legacy) if legacy["n"] and legacy["reference_n"] else "–")  # fmt: skip
+    elif mode == "stabilise":
+        st = s["paper"]["stabilised_starts"].get(v)
+        cells.append(f"{st['stabilised']}/{st['starts']} = {st['fraction']:.0%} ({st['runs']})" if st else "–")
+    cells += [_time_cell(s, v, f) for f in s["targets"]]
     cells += [_fmt_spread(row["eval"][f]) for f in fields]
     return "| " + " | ".join(cells) + " |"
+
+
+def _matched_section(s: dict[str, Any]) -> list[str]:
+    matched = (s.get("paper") or {}).get("matched_velocity")
+    if not matched:
+        return []
+    lines = ["", f"### Energy at matched velocity ({matched['source']})", ""]
+    if not matched.get("edges"):
+        return lines + [f"Not computed: {matched.get('note', 'no points')}."]
+    edges = matched["edges"]
+    bins = [f"{edges[k]:.2f}–{edges[k + 1]:.2f}" for k in range(len(edges) - 1)]
+    lines += ["Mean episode energy E (J) of the points in each common velocity bin (m/s), points in brackets; "
+              f"relative = mean over shared bins of variant / {s['reference']}.", "",
+              "| variant | " + " | ".join(bins) + " | relative [95% CI] |", "|---" * (len(bins) + 2) + "|"]  # fmt: skip
+    for v in s["variants"]:
+        m = matched["variants"].get(v)
+        if not m:
+            continue
+        cells = [f"{_fmt(e)} ({n})" for e, n in zip(m["energy"], m["points"], strict=True)]
+        rel = "1 (reference)" if v == s["reference"] else _fmt_interval(m["relative"])
+        lines.append(f"| {v} | " + " | ".join(cells) + f" | {rel} |")
+    return lines
 
 
 def _table_section(s: dict[str, Any]) -> list[str]:
     heads, fields = _table_header(s)
     ref, metric = s["reference"], s["curve_metric"]
+    mode = s.get("mode", "velocity" if s["has_velocity"] else "stabilise")
     lines = ["## Results", "", f"Relative columns: variant / {ref} (lower is better). Absolute columns: mean ± std "
              "over seeds of each run's mean over its deterministic eval episodes (95% CIs in summary.json).", "",
              "| " + " | ".join(heads) + " |", "|---" * len(heads) + "|"]  # fmt: skip
     lines += [_table_row(s, v, fields) for v in s["variants"]]
     unit = " m/s" if s["has_velocity"] else ""
     lines += ["", "- Energy: the paper's signed E = Σ dθ·τ over an eval episode (headline); |E| = Σ |dθ·τ|."]
-    if s["has_velocity"]:
-        lines.append("- Actuation coefficient: E / v² per eval episode (v its mean forward velocity), mean over "
-                     f"episodes, then over seeds; relative = variant mean / {ref} mean.")  # fmt: skip
-    elif s.get("mode") == "energy":
+    if mode == "velocity":
+        lines.append("- Actuation coefficient, pooled: mean E / mean v² over all eval episodes of a variant (v an "
+                     f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "
+                     "per-episode mean of E / v² stays as a secondary column: one slow episode rules it.")  # fmt: skip
+    elif mode == "energy":
         lines.append("- The env has no forward velocity to normalise by, so the relative column compares the eval "
                      "energy per step Σ |dθ·τ| / episode length (episodes that fall early spend less in all): "
                      f"variant mean / {ref} mean over seeds (the paper's Go1 figure: 78% of vanilla's "
                      "energy).")  # fmt: skip
     else:
-        lines.append("- The env has no forward velocity, so the energy column is the energy to stabilise: Σ |F·dx| "
-                     "(J) from each initial pole angle until stabilised, mean over the angles the run stabilised; "
-                     f"relative = variant mean / {ref} mean over seeds.")  # fmt: skip
+        lines.append("- The env has no forward velocity, so the energy column is the energy to stabilise: Σ |F·ẋ'·τ| "
+                     "(J) from each initial pole angle until stabilised. The "
+                     "relative column compares it only over the starts that every evaluated run of the variant and "
+                     f"of {ref} stabilised; 'starts stabilised' counts every (run, start) pair, so a run that "
+                     "failed is never dropped. The absolute column averages each run over its own stabilised "
+                     "starts.")  # fmt: skip
+    targets = ", ".join(f"{float(f):.0%}: {_fmt(t)}{unit}" for f, t in s["targets"].items())
     lines += [
-        f"- Time: learning curve of training-episode `{metric}` in {N_BINS} bins over [0, {s['budget']:,}] steps "
-        f"(mean per bin, forward-filled). Target = best bin of {ref}'s mean curve = {_fmt(s['target'])}{unit} "
-        f"(at {_fmt(s['target_at'])} steps). A run's time = first bin end where its own curve reaches the target; "
-        f"relative = mean over the seeds that reached it / the same for {ref}. Reached: variant (and {ref}) seeds "
-        "that reached it, of the finished ones.",
+        f"- Time: learning curve of `{metric}` from {s.get('curve_source', 'training episodes')} in {N_BINS} bins "
+        f"over [0, {s['budget']:,}] steps (mean per bin, forward-filled). Targets = fractions of {ref}'s final "
+        f"value (last bin of its mean curve): {targets}. A run's time = first bin end where its own curve reaches "
+        f"the target; relative = mean over the seeds that reached it / the same for {ref}; (reached/n) counts the "
+        "seeds of the finished ones.",
         f"- 95% CIs: percentile bootstrap over seeds, variant and {ref} resampled independently, {N_BOOT:,} "
-        f"resamples, Generator seed {BOOT_SEED}.",
+        f"resamples (2,000 for the pooled and binned statistics), Generator seed {BOOT_SEED}.",
     ]
-    return lines
+    return lines + _matched_section(s)
 
 
 def _plots_section(s: dict[str, Any]) -> list[str]:

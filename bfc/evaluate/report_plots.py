@@ -61,15 +61,19 @@ def _draw_curves(ax: Any, s: dict[str, Any], metric: str, ylabel: str, title: st
 
 
 def plot_curve(s: dict[str, Any], path: Path) -> None:
-    """``curve_velocity.png``: the curve metric vs timesteps, with the relative-time target."""
+    """``curve_velocity.png``: the curve metric vs timesteps, with the time-to-target thresholds."""
     fig, (ax,) = _figure()
     velocity = s["has_velocity"]
     ylabel = "mean forward velocity (m/s)" if velocity else "episode return, vanilla reward"
-    title = f"{s['env_id']}: training {'velocity' if velocity else 'return'}, mean and 95% CI over seeds"
-    _draw_curves(ax, s, s["curve_metric"], ylabel, title)
-    if math.isfinite(s["target"]):
-        ax.axhline(s["target"], color="grey", linestyle="--", linewidth=1, label=f"target ({s['reference']} best)")
-        ax.legend(loc="best", fontsize="small")
+    periodic = s.get("curve_source") == "periodic evaluations"
+    source = "periodic deterministic evaluations" if periodic else "training episodes"
+    title = f"{s['env_id']}: {'velocity' if velocity else 'return'} ({source}), mean and 95% CI over seeds"
+    _draw_curves(ax, s, ("eval/" if periodic else "") + s["curve_metric"], ylabel, title)
+    for style, (fraction, target) in zip(("--", ":"), s.get("targets", {}).items(), strict=False):
+        if target is not None and math.isfinite(target):
+            label = f"{float(fraction):.0%} of {s['reference']}'s final"
+            ax.axhline(target, color="grey", linestyle=style, linewidth=1, label=label)
+            ax.legend(loc="best", fontsize="small")
     _save(fig, path)
 
 
@@ -109,9 +113,19 @@ def plot_energy_velocity(
         if seeds:
             ax.scatter(x, y, color=f"C{i}", label=f"{v} (n={len(seeds)})", s=36)
             drawn = True
+    matched = (s.get("paper") or {}).get("matched_velocity") or {}
+    if x_field == "mean_velocity" and y_field == "energy" and matched.get("edges"):
+        edges = np.asarray(matched["edges"])
+        centres = (edges[1:] + edges[:-1]) / 2
+        for i, v in enumerate(s["variants"]):
+            energy = np.asarray((matched["variants"].get(v) or {}).get("energy", []), dtype=np.float64)
+            if energy.size and np.isfinite(energy).any():
+                label = f"{v}, binned ({matched['source']})"
+                ax.plot(centres, energy, color=f"C{i}", linestyle="-", marker="x", label=label)
+                drawn = True
     what = "velocity" if x_field == "mean_velocity" else "return"
     ax.set(xlabel=labels[x_field], ylabel=labels[y_field],
-           title=f"{s['env_id']}: energy vs {what}, one point per run")  # fmt: skip
+           title=f"{s['env_id']}: energy vs {what}: runs (dots), common velocity bins (lines)")  # fmt: skip
     if drawn:
         ax.legend(loc="best", fontsize="small")
     else:

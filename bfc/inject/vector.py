@@ -50,9 +50,9 @@ class BarrierReward(VectorWrapper, gym.utils.RecordConstructorArgs):
         self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:
         """Reset (all, or the masked sub-envs) and restart their finite-difference memory."""
+        mask = (options or {}).get("reset_mask")  # read first: Gymnasium's vector envs pop it from options
         obs, info = self.env.reset(seed=seed, options=options)
         obs64 = np.asarray(obs, dtype=np.float64)
-        mask = (options or {}).get("reset_mask")
         if mask is None or self._prev_obs is None:
             self._prev_obs = obs64.copy()
             self._needs_reset[:] = False

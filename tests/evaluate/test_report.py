@@ -147,25 +147,29 @@ def test_report_is_reproducible(walker_report: tuple[Path, dict[str, Any]]) -> N
     assert render_report_markdown(again) == (out / "report.md").read_text()
 
 
-def test_relative_time_on_scripted_curves(walker_report: tuple[Path, dict[str, Any]]) -> None:
+def test_time_to_fractions_of_vanillas_final_on_scripted_curves(walker_report: tuple[Path, dict[str, Any]]) -> None:
     out, summary = walker_report
-    # Target: best bin of vanilla's mean curve = (1 + 2.5 + 3.5) / 3 = 7/3 in the last bin. Bin k ends at 50 (k + 1).
-    assert summary["target"] == pytest.approx(7 / 3) and summary["target_at"] == BUDGET
-    assert summary["curve_metric"] == "mean_velocity"
+    # Vanilla's final value = last bin of its mean curve = (1 + 2.5 + 3.5) / 3 = 7/3; targets 50% and 80% of it.
+    # Run curves are c (k + 1) / 20 in bin k, which ends at 50 (k + 1) steps.
+    assert summary["targets"]["0.5"] == pytest.approx(7 / 6) and summary["targets"]["0.8"] == pytest.approx(28 / 15)
+    assert summary["curve_metric"] == "mean_velocity" and summary["curve_source"] == "training episodes"
     runs = summary["runs"]
-    # vanilla: c=1 never reaches 7/3; c=2.5 first at k+1=19 (2.375); c=3.5 at k+1=14 (2.45).
-    assert [runs["vanilla"][k]["time_to_target"] for k in "012"] == [None, 950.0, 700.0]
-    # quadratic: c=5 at k+1=10 (2.5), c=7 at k+1=7 (2.45); the running seed (c=100) does not count.
-    assert [runs["quadratic"][k]["time_to_target"] for k in "01"] == [500.0, 350.0]
-    rel = summary["table"]["quadratic"]["relative_time"]
-    assert rel["mean"] == pytest.approx((500 + 350) / 2 / ((950 + 700) / 2))
-    assert rel["ci_low"] <= rel["mean"] <= rel["ci_high"]
-    assert (rel["reached"], rel["n"], rel["reference_reached"], rel["reference_n"]) == (2, 2, 2, 3)
-    never = summary["table"]["exponential"]["relative_time"]
-    assert never["reached"] == 0 and never["mean"] is None
+    # vanilla: c=1 never reaches 7/6; c=2.5 first at k+1=10 (1.25); c=3.5 at k+1=7 (1.225). 80%: 15 and 11.
+    assert [runs["vanilla"][k]["time_to_target"]["0.5"] for k in "012"] == [None, 500.0, 350.0]
+    assert [runs["vanilla"][k]["time_to_target"]["0.8"] for k in "012"] == [None, 750.0, 550.0]
+    # quadratic: c=5 at k+1=5, c=7 at k+1=4 (80%: 8 and 6); the running seed (c=100) does not count.
+    assert [runs["quadratic"][k]["time_to_target"]["0.5"] for k in "01"] == [250.0, 200.0]
+    half = summary["table"]["quadratic"]["time_to_target"]["0.5"]
+    assert half["relative"]["mean"] == pytest.approx((250 + 200) / 2 / ((500 + 350) / 2))
+    assert half["relative"]["ci_low"] <= half["relative"]["mean"] <= half["relative"]["ci_high"]
+    assert (half["reached"], half["n"], half["relative"]["reference_reached"]) == (2, 2, 2)
+    late = summary["table"]["quadratic"]["time_to_target"]["0.8"]
+    assert late["relative"]["mean"] == pytest.approx((400 + 300) / 2 / ((750 + 550) / 2))
+    never = summary["table"]["exponential"]["time_to_target"]["0.5"]
+    assert never["reached"] == 0 and never["relative"]["mean"] is None
     md = (out / "report.md").read_text()
     exp_row = next(line for line in md.splitlines() if line.startswith("| exponential | 2/3"))
-    assert "not reached" in exp_row and "0/2 (2/3)" in exp_row
+    assert "not reached (0/2; vanilla 2/3)" in exp_row
 
 
 def test_plots_exist(walker_report: tuple[Path, dict[str, Any]]) -> None:
@@ -205,8 +209,33 @@ def test_cartpole_uses_energy_to_stabilise(tmp_path: Path) -> None:
     assert summary["stabilise"]["vanilla"]["mean"] == pytest.approx([3.0, 5.0, 8.0])
     assert (out / "energy_to_stabilise.png").stat().st_size > 1000
     assert not (out / "energy_vs_velocity.png").exists()
+    # New headline: only the starts every run of both variants stabilised (-0.1 and 0.0), every start counted.
+    starts = summary["paper"]["stabilised_starts"]
+    assert starts["vanilla"]["stabilised"] == 5 and starts["vanilla"]["starts"] == 6 and starts["vanilla"]["runs"] == 2
+    assert starts["quadratic"]["common_angles"] == [-0.1, 0.0]
+    head = summary["table"]["quadratic"]["headline"]
+    assert head["mean"] == pytest.approx(((1.5 + 1.0) / 2) / ((3.0 + 5.0) / 2)) and head["common_starts"] == 2
     md = (out / "report.md").read_text()
-    assert "rel. energy to stabilise" in md and "no forward velocity" in md
+    assert "rel. energy to stabilise, common starts" in md and "no forward velocity" in md
+    assert "| 5/6 = 83% (2) |" in md
+
+
+def test_a_run_that_stabilised_nothing_leaves_no_common_start_and_is_counted(tmp_path: Path) -> None:
+    out = tmp_path / "cp"
+    write_compare(out, ["vanilla", "quadratic"], [0, 1])
+    angles = [-0.1, 0.0, 0.1]
+    runs = {"vanilla": [[True] * 3, [True] * 3], "quadratic": [[True] * 3, [False] * 3]}
+    for variant, oks in runs.items():
+        for seed, ok in enumerate(oks):
+            st = {"angles": angles, "energy": [1.0] * 3, "energy_abs": [1.0] * 3, "steps": [10] * 3, "stabilised": ok}
+            write_run(out / variant / f"seed_{seed}", variant, seed, ramp(400.0), {}, stabilise=st, velocity=False)
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    quad = summary["paper"]["stabilised_starts"]["quadratic"]
+    assert (quad["stabilised"], quad["starts"], quad["runs"], quad["common_angles"]) == (3, 6, 2, [])
+    assert summary["table"]["quadratic"]["headline"]["mean"] is None
+    md = (out / "report.md").read_text()
+    assert "no start stabilised by every run of both" in md and "3/6 = 50% (2)" in md
 
 
 def test_failed_and_unevaluated_runs_are_marked(walker_dir: Path) -> None:

@@ -1,0 +1,329 @@
+"""The paper's comparison metrics, computed so that no run, seed or start drops out unseen.
+
+Pure functions of per-run data (each run's eval episodes, periodic evaluations, training curve); variants are
+compared with the reference (vanilla) by percentile bootstrap over runs, each sample resampled independently,
+with Generators seeded per statistic (``rng(label)``), as in :mod:`bfc.evaluate.comparison`.
+
+- **Stabilised starts** (CartPole): per variant the fraction of (run, start) pairs stabilised, with the count
+  of runs. Energy to stabilise is compared only over the *common* starts: the initial angles that every
+  evaluated run of the variant and of the reference stabilised. A run that stabilised nothing leaves no common
+  start, and the table says so instead of averaging the runs that worked.
+- **Pooled actuation coefficient** (walkers): ``mean E / mean v^2`` over all of a variant's eval episodes,
+  relative to the reference's. A mean of per-episode ``E / v^2`` is ruled by the slowest episode; the pooled
+  ratio is what the paper reads off its energy-velocity curve.
+- **Energy at matched velocity**: the (velocity, energy) points of the periodic evaluations (training
+  episodes for runs without any) in common velocity bins over the range every variant covers; per bin the
+  mean energy, and the mean over shared bins of the per-bin ratio to the reference.
+- **Time to target**: steps until a run's learning curve first reaches a fraction (50%, 80%) of the
+  reference's final value (the last bin of its mean curve), with the count of runs that reached it.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "FRACTIONS",
+    "VELOCITY_BINS",
+    "matched_velocity",
+    "pooled_actuation",
+    "stabilised_starts",
+    "threshold_target",
+    "threshold_times",
+]
+
+FRACTIONS = (0.5, 0.8)
+"""Fractions of the reference's final performance for the time-to-target columns."""
+VELOCITY_BINS = 6
+"""Common velocity bins of the matched-velocity energy comparison."""
+N_BOOT = 2000
+"""Bootstrap resamples of the statistics here (each resample recomputes a pooled or binned statistic)."""
+
+Rng = Callable[[str], np.random.Generator]
+
+
+def _percentiles(values: np.ndarray, ci: float = 0.95) -> tuple[float, float]:
+    v = values[np.isfinite(values)]
+    if not v.size:
+        return math.nan, math.nan
+    low, high = np.percentile(v, [50 * (1 - ci), 50 * (1 + ci)])
+    return float(low), float(high)
+
+
+def _bootstrap_runs(
+    own: Sequence[Any], ref: Sequence[Any], statistic: Callable[[Sequence[Any], Sequence[Any]], float], rng: Any
+) -> tuple[float, float, float]:
+    """``statistic(own, ref)`` and its percentile-bootstrap CI, runs of both samples resampled independently."""
+    point = statistic(own, ref)
+    if not own or not ref or not math.isfinite(point):
+        return point, math.nan, math.nan
+    boots = np.empty(N_BOOT)
+    for i in range(N_BOOT):
+        a = [own[j] for j in rng.integers(0, len(own), len(own))]
+        b = [ref[j] for j in rng.integers(0, len(ref), len(ref))]
+        boots[i] = statistic(a, b)
+    low, high = _percentiles(boots)
+    return point, low, high
+
+
+def _interval(point: float, low: float, high: float, **extra: Any) -> dict[str, Any]:  # noqa: ANN401
+    return {"mean": float(point), "ci_low": float(low), "ci_high": float(high)} | extra
+
+
+# ------------------------------------------------------------------------------------ stabilised starts
+
+
+def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: str, rng: Rng) -> dict[str, Any]:
+    """Stabilised fractions and the energy over common starts, per variant.
+
+    Args:
+        stabilise: Per variant, the ``stabilise`` record of each evaluated run (``angles``, ``energy_abs``,
+            ``stabilised``), all over the same angles.
+        reference: The reference variant.
+        rng: Generator of a statistic by label.
+
+    Returns:
+        Per variant: ``runs``, ``starts``, ``stabilised``, ``fraction``, ``per_run_fraction``, and against the
+        reference ``common_angles`` and ``relative_energy`` (ratio of mean energy over the common starts, CI).
+    """
+    grids: dict[str, tuple[np.ndarray, np.ndarray, list[float]]] = {}
+    for variant, runs in stabilise.items():
+        angles = [round(float(a), 6) for a in runs[0]["angles"]] if runs else []
+        ok = np.asarray([[bool(x) for x in r["stabilised"]] for r in runs], dtype=bool).reshape(len(runs), -1)
+        energy = np.asarray([[float(e) for e in r["energy_abs"]] for r in runs]).reshape(len(runs), -1)
+        grids[variant] = (ok, energy, angles)
+    out: dict[str, Any] = {}
+    ref_ok, ref_energy, ref_angles = grids.get(reference, (np.zeros((0, 0), bool), np.zeros((0, 0)), []))
+    for variant, (ok, energy, angles) in grids.items():
+        entry: dict[str, Any] = {
+            "runs": int(ok.shape[0]),
+            "starts": int(ok.size),
+            "stabilised": int(ok.sum()),
+            "fraction": float(ok.mean()) if ok.size else math.nan,
+            "per_run_fraction": ok.mean(axis=1).tolist() if ok.size else [],
+            "angles": angles,
+        }
+        if angles == ref_angles and ok.shape[0] and ref_ok.shape[0]:
+            common = ok.all(axis=0) & ref_ok.all(axis=0)
+            if common.any():
+                own_e, ref_e = list(energy[:, common].mean(axis=1)), list(ref_energy[:, common].mean(axis=1))
+
+                def ratio(a: Sequence[float], b: Sequence[float]) -> float:
+                    return float(np.mean(a) / np.mean(b)) if np.mean(b) > 0 else math.nan
+
+                point, low, high = _bootstrap_runs(own_e, ref_e, ratio, rng(f"common_energy/{variant}"))
+            else:
+                point = low = high = math.nan
+            entry["common_angles"] = [a for a, c in zip(angles, common, strict=True) if c]
+            entry["relative_energy"] = _interval(point, low, high, n=int(ok.shape[0]), reference_n=int(ref_ok.shape[0]))
+        else:
+            entry["common_angles"] = []
+            entry["relative_energy"] = _interval(math.nan, math.nan, math.nan, n=int(ok.shape[0]), reference_n=0)
+        out[variant] = entry
+    return out
+
+
+# ------------------------------------------------------------------------------------ actuation coefficient
+
+
+def _pooled(runs: Sequence[tuple[np.ndarray, np.ndarray]]) -> float:
+    """``mean E / mean v^2`` over every episode of ``runs`` (each ``(E [K], v [K])``)."""
+    if not runs:
+        return math.nan
+    energy = np.concatenate([e for e, _ in runs])
+    velocity = np.concatenate([v for _, v in runs])
+    keep = np.isfinite(energy) & np.isfinite(velocity)
+    if not keep.any():
+        return math.nan
+    denominator = float(np.mean(velocity[keep] ** 2))
+    return float(np.mean(energy[keep]) / denominator) if denominator > 0 else math.nan
+
+
+def pooled_actuation(
+    episodes: dict[str, list[tuple[np.ndarray, np.ndarray]]], reference: str, rng: Rng
+) -> dict[str, Any]:
+    """Pooled actuation coefficient per variant and its ratio to the reference's.
+
+    Args:
+        episodes: Per variant, per evaluated run, its eval episodes' ``(energy [K], mean velocity [K])``.
+        reference: The reference variant.
+        rng: Generator of a statistic by label.
+
+    Returns:
+        Per variant: ``pooled`` (``mean E / mean v^2``), ``mean_energy``, ``mean_velocity_sq``, ``runs``,
+        ``episodes`` and ``relative`` (ratio to the reference's pooled value, CI over runs).
+    """
+    ref = episodes.get(reference, [])
+    out: dict[str, Any] = {}
+    for variant, runs in episodes.items():
+
+        def ratio(a: Sequence[Any], b: Sequence[Any]) -> float:
+            den = _pooled(b)
+            return _pooled(a) / den if math.isfinite(den) and den != 0 else math.nan
+
+        point, low, high = _bootstrap_runs(runs, ref, ratio, rng(f"pooled_ac/{variant}"))
+        energy = np.concatenate([e for e, _ in runs]) if runs else np.zeros(0)
+        velocity = np.concatenate([v for _, v in runs]) if runs else np.zeros(0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            out[variant] = {
+                "pooled": _pooled(runs),
+                "mean_energy": float(np.nanmean(energy)) if energy.size else math.nan,
+                "mean_velocity_sq": float(np.nanmean(velocity**2)) if velocity.size else math.nan,
+                "runs": len(runs),
+                "episodes": int(energy.size),
+                "relative": _interval(point, low, high, n=len(runs), reference_n=len(ref)),
+            }
+    return out
+
+
+# ------------------------------------------------------------------------------------ matched velocity
+
+
+def _bin_means(runs: Sequence[tuple[np.ndarray, np.ndarray]], edges: np.ndarray) -> np.ndarray:
+    """Mean energy of all points of ``runs`` (``(v [K], E [K])`` each) per velocity bin. Shape: ``[B]``."""
+    if not runs:
+        return np.full(len(edges) - 1, np.nan)
+    v = np.concatenate([p[0] for p in runs])
+    e = np.concatenate([p[1] for p in runs])
+    keep = np.isfinite(v) & np.isfinite(e) & (v >= edges[0]) & (v <= edges[-1])
+    idx = np.clip(np.searchsorted(edges, v[keep], side="right") - 1, 0, len(edges) - 2)
+    sums = np.bincount(idx, weights=e[keep], minlength=len(edges) - 1)
+    counts = np.bincount(idx, minlength=len(edges) - 1)
+    means = np.full(len(edges) - 1, np.nan)
+    means[counts > 0] = sums[counts > 0] / counts[counts > 0]
+    return means
+
+
+def matched_velocity(
+    points: dict[str, list[tuple[np.ndarray, np.ndarray]]],
+    reference: str,
+    rng: Rng,
+    source: str,
+    n_bins: int = VELOCITY_BINS,
+) -> dict[str, Any]:
+    """Energy of each variant in common velocity bins, and its mean per-bin ratio to the reference.
+
+    Args:
+        points: Per variant, per run, its ``(velocity [K], energy [K])`` points.
+        reference: The reference variant.
+        rng: Generator of a statistic by label.
+        source: Where the points came from (``periodic evaluations`` or ``training episodes``), for the report.
+        n_bins: Bins over the common range ``[max_v p10_v, min_v p90_v]`` of the variants' velocities.
+
+    Returns:
+        ``edges``, ``source`` and per variant ``energy`` per bin, ``points`` per bin and ``relative`` (mean over
+        the bins both have of energy / reference energy, CI over runs), ``bins_shared``.
+    """
+    ranges = []
+    for runs in points.values():
+        v = np.concatenate([p[0] for p in runs]) if runs else np.zeros(0)
+        v = v[np.isfinite(v)]
+        if v.size:
+            ranges.append((float(np.percentile(v, 10)), float(np.percentile(v, 90))))
+    lo = max((r[0] for r in ranges), default=math.nan)
+    hi = min((r[1] for r in ranges), default=math.nan)
+    out: dict[str, Any] = {"source": source, "edges": [], "variants": {}}
+    if not (len(ranges) == len(points) and math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+        out["note"] = "the variants' velocity ranges do not overlap (or a variant has no points)"
+        return out
+    edges = np.linspace(lo, hi, n_bins + 1)
+    out["edges"] = edges.tolist()
+    ref = points.get(reference, [])
+    ref_means = _bin_means(ref, edges)
+    for variant, runs in points.items():
+        means = _bin_means(runs, edges)
+
+        def ratio(a: Sequence[Any], b: Sequence[Any]) -> float:
+            own, base = _bin_means(a, edges), _bin_means(b, edges)
+            shared = np.isfinite(own) & np.isfinite(base) & (base > 0)
+            return float(np.mean(own[shared] / base[shared])) if shared.any() else math.nan
+
+        point, low, high = _bootstrap_runs(runs, ref, ratio, rng(f"matched_velocity/{variant}"))
+        counts = []
+        for k in range(n_bins):
+            v = np.concatenate([p[0] for p in runs]) if runs else np.zeros(0)
+            inside = (v >= edges[k]) & ((v < edges[k + 1]) if k < n_bins - 1 else (v <= edges[k + 1]))
+            counts.append(int(inside.sum()))
+        out["variants"][variant] = {
+            "energy": means.tolist(),
+            "points": counts,
+            "bins_shared": int((np.isfinite(means) & np.isfinite(ref_means)).sum()),
+            "relative": _interval(point, low, high, n=len(runs), reference_n=len(ref)),
+        }
+    return out
+
+
+# ------------------------------------------------------------------------------------ time to target
+
+
+def threshold_target(reference_curve: np.ndarray, fraction: float) -> float:
+    """``fraction`` of the reference's final value (its curve's last finite bin).
+
+    A final value <= 0 (a return that stays negative) has no meaningful fraction; then the target is that
+    fraction of the way from the curve's first finite value to its last.
+
+    >>> threshold_target(np.array([np.nan, 1.0, 3.0, 4.0]), 0.5)
+    2.0
+    >>> threshold_target(np.array([-10.0, -6.0, -2.0]), 0.5)
+    -6.0
+    """
+    finite = reference_curve[np.isfinite(reference_curve)]
+    if not finite.size:
+        return math.nan
+    final = float(finite[-1])
+    if final > 0:
+        return fraction * final
+    return float(finite[0] + fraction * (final - finite[0]))
+
+
+def threshold_times(
+    curves: dict[str, dict[str, np.ndarray]], bin_ends: np.ndarray, reference: str, rng: Rng
+) -> dict[str, Any]:
+    """Steps to reach each of :data:`FRACTIONS` of the reference's final value, per run and relative.
+
+    Args:
+        curves: Per variant, per seed (string), the run's binned learning curve. Shape of each: ``[B]``.
+        bin_ends: Step count at each bin's end. Shape: ``[B]``.
+        reference: The reference variant.
+        rng: Generator of a statistic by label.
+
+    Returns:
+        ``{"<fraction>": {"target": t, "variants": {v: {"per_seed", "reached", "n", "relative"}}}}``.
+    """
+    from bfc.evaluate.metrics import timesteps_to_reach
+
+    ref_runs = list(curves.get(reference, {}).values())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        ref_mean = np.nanmean(np.asarray(ref_runs), axis=0) if ref_runs else np.full(len(bin_ends), np.nan)
+    out: dict[str, Any] = {}
+    for fraction in FRACTIONS:
+        target = threshold_target(np.asarray(ref_mean, dtype=np.float64), fraction)
+        times = {
+            v: {seed: timesteps_to_reach(bin_ends, curve, target) for seed, curve in runs.items()}
+            for v, runs in curves.items()
+        }
+        ref_times = [t for t in times.get(reference, {}).values() if math.isfinite(t)]
+        entry: dict[str, Any] = {"target": target, "variants": {}}
+        for v, per_seed in times.items():
+            reached = [t for t in per_seed.values() if math.isfinite(t)]
+
+            def ratio(a: Sequence[float], b: Sequence[float]) -> float:
+                return float(np.mean(a) / np.mean(b)) if a and b and np.mean(b) > 0 else math.nan
+
+            point, low, high = _bootstrap_runs(reached, ref_times, ratio, rng(f"time_{fraction}/{v}"))
+            entry["variants"][v] = {
+                "per_seed": per_seed,
+                "reached": len(reached),
+                "n": len(per_seed),
+                "mean_timesteps": float(np.mean(reached)) if reached else math.nan,
+                "relative": _interval(point, low, high, reference_reached=len(ref_times)),
+            }
+        out[str(fraction)] = entry
+    return out
