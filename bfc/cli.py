@@ -447,8 +447,22 @@ def _root(
         bool,
         typer.Option("--version", help="Print the bfc version and exit.", callback=_print_version, is_eager=True),
     ] = False,
+    allow_imports: Annotated[
+        bool,
+        typer.Option(
+            "--allow-imports",
+            help="Let files (specs, locks, trainer configs, deploy manifests) name Python code to import "
+            "('module:function' kernels, rsl-rl class_name); only for files you trust.",
+        ),
+    ] = False,
 ) -> None:
     """Compile barrier-function reward shaping specs into env rewards."""
+    if allow_imports:
+        import os
+
+        from bfc.trust import ENV_VAR
+
+        os.environ[ENV_VAR] = "1"  # this process and the trainings it starts
 
 
 def main() -> None:

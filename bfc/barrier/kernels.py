@@ -29,6 +29,7 @@ from array_api_compat import array_namespace
 from bfc.errors import BfcError
 
 __all__ = [
+    "KERNEL_ENTRY_POINTS",
     "Kernel",
     "check_kernel_params",
     "exponential",
@@ -87,15 +88,45 @@ def kernel_names() -> list[str]:
     return sorted(_REGISTRY)
 
 
+KERNEL_ENTRY_POINTS = "bfc.kernels"
+"""Entry-point group through which an installed package registers kernels (``name = "package.module:function"``)."""
+
+
+def _entry_point_kernel(name: str) -> Kernel | None:
+    """A kernel an installed package registered under ``name`` in the ``bfc.kernels`` entry-point group."""
+    from importlib.metadata import entry_points
+
+    for entry in entry_points(group=KERNEL_ENTRY_POINTS):
+        if entry.name == name:
+            fn = entry.load()
+            _REGISTRY.setdefault(name, fn)
+            return fn
+    return None
+
+
 def get_kernel(name: str) -> Kernel:
-    """Look a kernel up by registered name, or import it from ``'package.module:function'``.
+    """Look a kernel up by registered name (``@register_kernel`` or a ``bfc.kernels`` entry point).
+
+    ``'package.module:function'`` is imported only when the user allowed imports from files
+    (``--allow-imports``, :mod:`bfc.trust`): a spec, lock or manifest written by someone else must not run code.
 
     Raises:
-        BfcError: Unknown name (the message lists the registered ones) or failed import.
+        BfcError: Unknown name (the message lists the registered ones), an import not allowed, or a failed import.
     """
     if name in _REGISTRY:
         return _REGISTRY[name]
+    installed = _entry_point_kernel(name)
+    if installed is not None:
+        return installed
     if ":" in name:
+        from bfc.trust import imports_allowed
+
+        if not imports_allowed():
+            raise BfcError(
+                f"barrier kernel {name!r} is not registered, and importing it would run code named by a file",
+                fix="if you trust this file, run `bfc --allow-imports COMMAND ...`; or register the kernel through a "
+                "'bfc.kernels' entry point of an installed package (or @register_kernel in code you import)",
+            )
         module_name, _, attr = name.partition(":")
         try:
             fn = getattr(importlib.import_module(module_name), attr)

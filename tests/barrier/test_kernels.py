@@ -7,6 +7,7 @@ from hypothesis.extra.numpy import arrays
 
 from bfc.barrier import check_kernel_params, exponential, get_kernel, kernel_names, quadratic, register_kernel
 from bfc.errors import BfcError
+from bfc.trust import allow_imports
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 
@@ -26,9 +27,19 @@ def test_registry_has_builtins_and_rejects_unknown():
     assert get_kernel("quadratic") is quadratic
     with pytest.raises(BfcError, match="registered kernels are"):
         get_kernel("cubic")
-    assert get_kernel("bfc.barrier.kernels:exponential") is exponential
-    with pytest.raises(BfcError, match="cannot import"):
-        get_kernel("bfc.nope:thing")
+    with allow_imports():
+        assert get_kernel("bfc.barrier.kernels:exponential") is exponential
+        with pytest.raises(BfcError, match="cannot import"):
+            get_kernel("bfc.nope:thing")
+
+
+def test_a_kernel_named_by_a_file_is_not_imported_without_consent(monkeypatch):
+    monkeypatch.delenv("BFC_ALLOW_IMPORTS", raising=False)
+    with pytest.raises(BfcError, match="would run code") as err:
+        get_kernel("os:system")
+    assert "--allow-imports" in err.value.fix and "bfc.kernels" in err.value.fix
+    with allow_imports(False), pytest.raises(BfcError, match="would run code"):
+        get_kernel("bfc.barrier.kernels:exponential")
 
 
 def test_register_kernel_refuses_a_second_function_under_the_same_name():

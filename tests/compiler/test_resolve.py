@@ -97,7 +97,8 @@ def test_problems_are_collected(tmp_path):
     assert "2 problems" in text and "barriers.1.indices" in text and "barriers.2.hdot" in text
 
 
-def test_custom_kernel_params_are_checked_against_its_signature(tmp_path):
+def test_custom_kernel_params_are_checked_against_its_signature(tmp_path, monkeypatch):
+    monkeypatch.setenv("BFC_ALLOW_IMPORTS", "1")  # the kernel is named by module:function
     data = {
         "env": "CartPole-v1",
         "barriers": [
@@ -119,6 +120,15 @@ def test_custom_kernel_params_are_checked_against_its_signature(tmp_path):
     reference = compile_spec(SPECS / "cartpole/exponential.yaml")
     obs = np.array([[0.0, 0.1, 0.05, -0.3], [0.0, 0.0, 0.19, 1.0]])
     np.testing.assert_allclose(compiled.barrier(obs).reward, reference.barrier(obs).reward, rtol=1e-12)
+
+
+def test_a_spec_naming_an_unregistered_kernel_by_module_is_refused_without_consent(tmp_path, monkeypatch):
+    monkeypatch.delenv("BFC_ALLOW_IMPORTS", raising=False)
+    data = {"env": "CartPole-v1", "barriers": [{"name": "pole", "type": "custom", "kernel": "os:system",
+            "params": {}, "indices": [2], "bounds": [[-0.2, 0.2]], "hdot": "none"}]}  # fmt: skip
+    with pytest.raises(BfcSpecError, match="would run code") as err:
+        compile_spec(write_spec(tmp_path, data))
+    assert err.value.field == "barriers.0.kernel"
 
 
 def test_explicit_bounds_broadcast_and_count(tmp_path):
