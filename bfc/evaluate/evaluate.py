@@ -31,8 +31,12 @@ STABILISE_ANGLES = tuple(float(a) for a in np.round(np.linspace(-0.18, 0.18, 13)
 """Initial pole angles (rad) of the CartPole energy-to-stabilise curve (inside the +/- 0.2095 failure angle)."""
 
 
-def load_policy(run: RunDir) -> tuple[Any, Path]:  # noqa: ANN401 - an SB3 model
-    """Load the run's final policy (or its latest checkpoint) with the trainer's own safe loader."""
+def load_policy(run: RunDir, env: Any) -> tuple[Any, Path]:  # noqa: ANN401 - an SB3 model, a gymnasium.Env
+    """Load the run's final policy (or its latest checkpoint) from its weights only (no unpickling).
+
+    The policy is rebuilt around ``env`` from the trainer section run.json records
+    (:func:`bfc.train.sb3_weights.load_sb3_weights`).
+    """
     info = run.read_info()
     algo = info["trainer"]["algo"]
     path = run.final_model if run.final_model.is_file() else None
@@ -43,9 +47,11 @@ def load_policy(run: RunDir) -> tuple[Any, Path]:  # noqa: ANN401 - an SB3 model
         path = latest[1]
     if not algo.startswith("sb3."):
         raise BfcError(f"bfc evaluate supports SB3 runs; this run used {algo}", file=run.root, field="trainer.algo")
-    from bfc.train.sb3 import _algo_class
+    from bfc.train.sb3_weights import load_sb3_weights
 
-    return _algo_class(algo).load(path, device="cpu"), path
+    trainer = info["trainer"]
+    model = load_sb3_weights(path, algo, env, trainer.get("policy_kwargs"), trainer.get("hyperparameters"))
+    return model, path
 
 
 def _env(run: RunDir) -> tuple[Any, Any]:  # noqa: ANN401
@@ -155,8 +161,8 @@ def evaluate_run(
             field="--backend",
             fix="drop --backend for this run",
         )
-    model, model_path = load_policy(run)
     env, _ = _env(run)
+    model, model_path = load_policy(run, env)
     extra: dict[str, Any] = {}
     try:
         rows = run_episodes(model, env, episodes, seed)

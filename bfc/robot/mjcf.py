@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
-import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bfc.errors import BfcError
 from bfc.robot.joints import JointLimits, RobotDescription
+from bfc.robot.xml import ParseError, parse_root
 
 if TYPE_CHECKING:
     import mujoco
@@ -44,8 +45,8 @@ def compiler_angle_is_degree(path: str | Path) -> bool:
             return
         seen.add(file)
         try:
-            root = ET.parse(file).getroot()
-        except (OSError, ET.ParseError):
+            root = parse_root(file)
+        except (OSError, ParseError, BfcError):
             return
         for elem in root.iter():
             if elem.tag == "compiler" and "angle" in elem.attrib:
@@ -172,6 +173,8 @@ def load_mjcf(path: str | Path, keyframe: str | None = None) -> RobotDescription
         raise BfcError(
             "MJCF file not found", file=source, fix="check the path (relative paths are relative to the spec)"
         )
+    with contextlib.suppress(ParseError, OSError):  # MuJoCo reports malformed files with the line, below
+        parse_root(path)  # refuses DTDs and entities before MuJoCo's parser sees the file
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except Exception as exc:  # MuJoCo raises ValueError with a multi-line message

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import contextlib
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from bfc.errors import BfcError
 from bfc.robot.joints import RobotDescription
 from bfc.robot.table import TABLE_SUFFIXES, load_limits_table
+from bfc.robot.xml import iter_start_tags
 
 __all__ = ["MJCF_SUFFIXES", "URDF_SUFFIXES", "load_robot", "resolve_robot_path"]
 
@@ -36,12 +36,7 @@ def resolve_robot_path(source: str | Path, base_dir: Path | None = None) -> Path
 
 def _root_tag(path: Path) -> str | None:
     """The root element's tag, read lazily; ``None`` if the file is not well-formed XML."""
-    try:
-        for _event, elem in ET.iterparse(path, events=("start",)):
-            return elem.tag
-    except (ET.ParseError, OSError):
-        return None
-    return None
+    return iter_start_tags(path)
 
 
 def load_robot(source: str, base_dir: Path | None = None, keyframe: str | None = None) -> RobotDescription:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
 from bfc.errors import BfcError
 from bfc.robot.joints import JointLimits, RobotDescription
+from bfc.robot.xml import ParseError, parse_root
 
 __all__ = ["load_urdf"]
 
@@ -20,8 +20,8 @@ _FIX = "check that the file is a valid URDF (<robot name=...> with <link> and <j
 def _check_xml(path: Path) -> None:
     """Parse strictly first: yourdfpy silently recovers from malformed XML."""
     try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
+        root = parse_root(path)
+    except ParseError as exc:
         raise BfcError(f"URDF is not well-formed XML: {exc}", file=path, fix=_FIX) from None
     except OSError as exc:
         raise BfcError(

@@ -72,9 +72,49 @@ def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
-def rsl_rl_config(trainer: TrainerSpec) -> dict[str, Any]:
-    """The rsl-rl train config: :data:`DEFAULT_RSL_RL_CFG` deep-merged with the spec's hyperparameters."""
-    return _merge(DEFAULT_RSL_RL_CFG, dict(trainer.hyperparameters))
+def _imported_names(cfg: Any, path: str = "trainer.hyperparameters") -> list[tuple[str, str]]:  # noqa: ANN401
+    """Every ``class_name`` (and logger name) of an rsl-rl cfg that rsl-rl would import from a module.
+
+    rsl-rl resolves a bare name (``PPO``, ``MLPModel``) inside its own package, but ``"module:Attr"`` and
+    ``"module.path.Class"`` by importing the module: code named by the file.
+    """
+    found = []
+    if isinstance(cfg, dict):
+        for key, value in cfg.items():
+            where = f"{path}.{key}"
+            if key in {"class_name", "logger"} and isinstance(value, str) and (":" in value or "." in value):
+                found.append((where, value))
+            else:
+                found += _imported_names(value, where)
+    elif isinstance(cfg, list):
+        for i, value in enumerate(cfg):
+            found += _imported_names(value, f"{path}.{i}")
+    return found
+
+
+def rsl_rl_config(trainer: TrainerSpec, file: str | Path | None = None) -> dict[str, Any]:
+    """The rsl-rl train config: :data:`DEFAULT_RSL_RL_CFG` deep-merged with the spec's hyperparameters.
+
+    Raises:
+        BfcSpecError: A ``class_name`` names a module to import and imports from files are not allowed
+            (``bfc --allow-imports``).
+    """
+    from bfc.trust import imports_allowed
+
+    cfg = _merge(DEFAULT_RSL_RL_CFG, dict(trainer.hyperparameters))
+    imported = _imported_names(trainer.hyperparameters)
+    if imported and not imports_allowed():
+        from bfc.errors import BfcSpecError
+
+        where, name = imported[0]
+        raise BfcSpecError(
+            f"{name!r} would be imported from a module, running code named by the file; rsl-rl's own classes are "
+            "named without a module (PPO, MLPModel, GaussianDistribution)",
+            file=file,
+            field=where,
+            fix="use a class of rsl-rl by its bare name, or run `bfc --allow-imports train ...` if you trust the file",
+        )
+    return cfg
 
 
 def _save_checkpoint(runner: Any, path: Path, extra: dict[str, Any]) -> None:  # noqa: ANN401 - OnPolicyRunner
@@ -112,7 +152,7 @@ def train_rsl_rl(
     torch.manual_seed(seed + world.rank)
     if device == "cpu":
         torch.set_num_threads(1)  # runs share the cores with each other and with the physics threads
-    cfg = rsl_rl_config(trainer)
+    cfg = rsl_rl_config(trainer, compiled.loaded.path)
     steps_per_iteration = trainer.num_envs * cfg["num_steps_per_env"]  # all ranks' envs together
     iterations = max(1, -(-timesteps // steps_per_iteration))
     every = max(1, trainer.checkpoint_every // steps_per_iteration)

@@ -19,7 +19,8 @@ from bfc.train.rundir import RunDir
 __all__ = ["train_sb3"]
 
 
-def _algo_class(algo: str) -> Any:  # noqa: ANN401 - an SB3 algorithm class
+def algo_class(algo: str) -> Any:  # noqa: ANN401 - an SB3 algorithm class
+    """The SB3 class of ``sb3.td3`` / ``sb3.sac`` / ``sb3.ppo``."""
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"sb3.td3": TD3, "sb3.sac": SAC, "sb3.ppo": PPO}[algo]
@@ -144,7 +145,7 @@ def train_sb3(
     import torch
 
     torch.set_num_threads(1)  # several runs share the cores; one thread each is fastest for small MLPs
-    algo = _algo_class(trainer.algo)
+    algo = algo_class(trainer.algo)
     env = _make_vec_env(compiled, shaping, trainer.num_envs, seed)
     if trainer.algo in {"sb3.td3", "sb3.sac"} and not isinstance(env.action_space, gym.spaces.Box):
         raise BfcError(
@@ -156,6 +157,7 @@ def train_sb3(
     latest = run.latest_checkpoint()
     if latest is not None:
         step, path = latest
+        # SB3's own loader unpickles: only ever for --resume of one's own run (evaluation loads weights only).
         model = algo.load(path, env=env, device=trainer.device, tensorboard_log=str(run.tensorboard))
         buffer = path.with_suffix(".buffer.pkl")
         if hasattr(model, "replay_buffer") and buffer.is_file():
