@@ -86,12 +86,16 @@ def as64(x):
     return np.asarray(x, dtype=np.float64)
 
 
+# Mostly near the bounds, sometimes far outside them (where the built-in kernels clip the state).
+STATES = st.one_of(st.floats(-3, 3), st.sampled_from([-1e6, -40.0, 40.0, 1e6]))
+
+
 @st.composite
 def trajectories(draw):
-    """States ``[T + 1, N, OBS_DIM]``, inside and well outside every term's bounds."""
+    """States ``[T + 1, N, OBS_DIM]``, inside and outside every term's bounds."""
     steps = draw(st.integers(1, 12))
     n = draw(st.integers(1, 4))
-    return draw(arrays(np.float64, (steps + 1, n, OBS_DIM), elements=st.floats(-3, 3)))
+    return draw(arrays(np.float64, (steps + 1, n, OBS_DIM), elements=STATES))
 
 
 def check_parts(barrier, out, name, backend):
@@ -148,7 +152,9 @@ def test_the_rate_is_the_difference_of_h_over_dt_and_no_previous_gives_no_rate(b
     before = barrier(convert(prev))
     for name in barrier.names:
         expected = (as64(out.h[name]) - as64(before.h[name])) / DT
-        np.testing.assert_allclose(as64(out.rate[name]), expected, rtol=tol * 10, atol=tol * 10 * np.abs(expected).max())
+        np.testing.assert_allclose(
+            as64(out.rate[name]), expected, rtol=tol * 10, atol=tol * 10 * np.abs(expected).max()
+        )
         check_parts(barrier, out, name, backend)
     alone = barrier(convert(obs), None)
     for name in barrier.names:
@@ -193,8 +199,8 @@ def fast_path_barrier(hdot, scale_by_dt):
 @pytest.mark.parametrize("hdot", ["analytic", "finite_difference", "difference"])
 @settings(max_examples=60, deadline=None)
 @given(
-    obs=arrays(np.float64, OBS_DIM, elements=st.floats(-3, 3)),
-    prev=arrays(np.float64, OBS_DIM, elements=st.floats(-3, 3)),
+    obs=arrays(np.float64, OBS_DIM, elements=STATES),
+    prev=arrays(np.float64, OBS_DIM, elements=STATES),
     scale_by_dt=st.booleans(),
     with_prev=st.booleans(),
 )
