@@ -25,7 +25,7 @@ from bfc.errors import BfcError
 from bfc.evaluate.episode import run_episodes
 from bfc.train.rundir import RunDir
 
-__all__ = ["STABILISE_ANGLES", "energy_to_stabilise", "evaluate_run", "load_policy"]
+__all__ = ["STABILISE_ANGLES", "energy_to_stabilise", "evaluate_run", "load_policy", "stabilise_protocol"]
 
 STABILISE_ANGLES = tuple(float(a) for a in np.round(np.linspace(-0.18, 0.18, 13), 4))
 """Initial pole angles (rad) of the CartPole energy-to-stabilise curve (inside the +/- 0.2095 failure angle)."""
@@ -76,6 +76,19 @@ def _summarise(rows: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, 
     return mean, std
 
 
+def stabilise_protocol(env: Any) -> dict[str, Any] | None:  # noqa: ANN401 - a gymnasium.Env
+    """The energy-to-stabilise protocol of a CartPole env (None for other envs).
+
+    An env declares its own with a ``bfc_stabilise_protocol`` dict (``bfc/CartPoleContinuous-v0``: -40° to
+    +40°); Gymnasium's CartPole gets :data:`STABILISE_ANGLES` and the default tolerances.
+    """
+    unwrapped = env.unwrapped
+    own = getattr(unwrapped, "bfc_stabilise_protocol", None)
+    if own is not None:
+        return dict(own)
+    return {} if type(unwrapped).__name__ == "CartPoleEnv" else None
+
+
 def energy_to_stabilise(
     model: Any,  # noqa: ANN401 - anything with predict(obs, deterministic=True)
     env: Any,  # noqa: ANN401 - a CartPole env wrapped by EpisodeMetrics
@@ -94,7 +107,7 @@ def energy_to_stabilise(
     and the energy it spent.
 
     Returns:
-        Lists, one entry per angle: ``angles``, ``energy`` (sum F dx), ``energy_abs`` (sum |F dx|),
+        Lists, one entry per angle: ``angles``, ``energy`` (sum of the meter's work), ``energy_abs`` (its |.|),
         ``steps`` and ``stabilised``.
     """
     meter = env.meter
@@ -166,8 +179,9 @@ def evaluate_run(
     extra: dict[str, Any] = {}
     try:
         rows = run_episodes(model, env, episodes, seed)
-        if type(env.unwrapped).__name__ == "CartPoleEnv":
-            extra["stabilise"] = energy_to_stabilise(model, env)
+        protocol = stabilise_protocol(env)
+        if protocol is not None:
+            extra["stabilise"] = energy_to_stabilise(model, env, **protocol)
     finally:
         env.close()
     return _write_summary(run, rows, episodes, seed, str(model_path.relative_to(run.root)), extra)
