@@ -8,9 +8,10 @@ one into an rsl-rl ``VecEnv`` with the barrier added on the env's device, and
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-import torch
+if TYPE_CHECKING:  # torch is imported by the envs themselves; the interface must not pull it into `bfc compile`
+    import torch
 
 __all__ = ["BatchedEnv", "BatchedStep"]
 
