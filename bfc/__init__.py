@@ -10,11 +10,11 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "make_env", "make_vector_env", "make_rsl_rl_env"]
+__all__ = ["__version__", "make_env", "make_rsl_rl_env", "make_vector_env", "wrap"]
 
 
 def __getattr__(name: str) -> Any:  # noqa: ANN401 - lazy module attribute
-    if name in {"make_env", "make_vector_env", "make_rsl_rl_env"}:
+    if name in {"make_env", "make_vector_env", "make_rsl_rl_env", "wrap"}:
         from bfc.inject import factory
 
         return getattr(factory, name)

@@ -10,6 +10,7 @@ The same spec and seed give the same weight: the probe is deterministic.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -38,6 +39,7 @@ def calibrate_weights(
     dt: float,
     scale_by_dt: bool,
     file: object = None,
+    env: Any = None,  # noqa: ANN401 - a gymnasium.Env to probe instead of building the spec's
 ) -> list[ResolvedBarrier]:
     """Replace the weight of every ``weight: auto`` term by its calibrated value (others pass unchanged).
 
@@ -48,6 +50,7 @@ def calibrate_weights(
         dt: Control period.
         scale_by_dt: Whether ``r_BF`` is multiplied by ``dt``.
         file: The spec file, for error messages.
+        env: Probe this env instance (reset by the probe) instead of one built from ``env_spec``.
 
     Raises:
         BfcSpecError: The probe's task reward, or a term's barrier reward, is zero on every step.
@@ -61,7 +64,7 @@ def calibrate_weights(
         settings = spec.calibration or CalibrationSpec()
         key = (settings.steps, settings.seed)
         if key not in trajectories:
-            trajectories[key] = record_trajectory(env_spec, settings.steps, settings.seed, "random")
+            trajectories[key] = record_trajectory(env_spec, settings.steps, settings.seed, "random", env=env)
         trajectory = trajectories[key]
         where = f"barriers.{index}.weight"
         task = float(np.mean(np.abs(trajectory.reward)))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from bfc.barrier.compiled import Barrier
 from bfc.compiler.resolve import resolve_spec
@@ -41,12 +42,23 @@ class CompiledSpec:
     """The compiled barrier."""
 
 
-def compile_spec(spec: str | Path | LoadedSpec) -> CompiledSpec:
+def compile_spec(
+    spec: str | Path | LoadedSpec,
+    env: Any = None,  # noqa: ANN401 - a gymnasium.Env
+    env_kwargs: dict[str, Any] | None = None,
+) -> CompiledSpec:
     """Load (if given a path), resolve and compile a spec.
+
+    Args:
+        spec: A spec path or a loaded spec.
+        env: Resolve against this env instance instead of building the spec's (see :func:`bfc.wrap`).
+        env_kwargs: Constructor kwargs replacing entries of the spec's ``env.kwargs``; resolution reads the env
+            they build (so a kwarg that changes the observation layout changes the indices), and the lock
+            records them.
 
     Raises:
         BfcSpecError: Any problem with the spec, its env or its robot.
     """
     loaded = spec if isinstance(spec, LoadedSpec) else load_spec(spec)
-    resolved = resolve_spec(loaded)
+    resolved = resolve_spec(loaded, env=env, env_kwargs=env_kwargs)
     return CompiledSpec(loaded=loaded, resolved=resolved, barrier=compile_barrier(resolved))

@@ -18,7 +18,7 @@ from bfc.errors import BfcSpecError
 from bfc.robot import RobotDescription
 from bfc.spec.models import EnvSpec
 
-__all__ = ["EnvInfo", "JointSlot", "make_gym_env", "probe_env"]
+__all__ = ["EnvInfo", "JointSlot", "describe_gym_env", "make_gym_env", "probe_env"]
 
 
 @dataclass(frozen=True)
@@ -111,8 +111,8 @@ def _gym_dt(env: Any) -> tuple[float | None, str]:  # noqa: ANN401
     return None, "unknown"
 
 
-def probe_env(env_spec: EnvSpec) -> EnvInfo:
-    """Build the env once and read what resolution needs.
+def probe_env(env_spec: EnvSpec, **overrides: Any) -> EnvInfo:  # noqa: ANN401 - env constructor kwargs
+    """Build the env once (``env.kwargs`` updated by ``overrides``) and read what resolution needs.
 
     Raises:
         BfcSpecError: The env cannot be built or has a non-flat observation space.
@@ -121,8 +121,8 @@ def probe_env(env_spec: EnvSpec) -> EnvInfo:
 
     if env_spec.id in batched_env_ids():
         # The layout does not depend on the physics backend; probing on the CPU one skips warp's kernel compile.
-        overrides = {"backend": "mujoco"} if env_spec.backend is not None else {}
-        env = make_batched_env(env_spec, num_envs=1, **overrides)
+        backend = {"backend": "mujoco"} if env_spec.backend is not None else {}
+        env = make_batched_env(env_spec, num_envs=1, **(overrides | backend))
         try:
             return env.bfc_env_info()
         finally:
@@ -130,37 +130,48 @@ def probe_env(env_spec: EnvSpec) -> EnvInfo:
             if close is not None:
                 close()
 
-    env = make_gym_env(env_spec)
+    env = make_gym_env(env_spec, **overrides)
     try:
-        shape = env.observation_space.shape
-        if shape is None or len(shape) != 1:
-            raise BfcSpecError(
-                f"env {env_spec.id!r} has observation space {env.observation_space}; bfc needs a flat Box",
-                field="env.id",
-                fix="flatten the observation (gymnasium.wrappers.FlattenObservation) in an env of your own",
-            )
-        own_info = getattr(env.unwrapped, "bfc_env_info", None)
-        if callable(own_info):
-            return own_info()
-        dt, dt_source = _gym_dt(env)
-        description = None
-        joints: dict[str, JointSlot] = {}
-        if hasattr(env.unwrapped, "model") and hasattr(env.unwrapped, "data"):
-            from bfc.robot import describe_env
-
-            description = describe_env(env)
-            for joint in description.joints:
-                if joint.obs_index is not None:
-                    joints[joint.name] = JointSlot(obs_index=joint.obs_index, obs_vel_index=joint.obs_vel_index)
-        obs, _ = env.reset(seed=0)
-        return EnvInfo(
-            env_id=env_spec.id,
-            obs_dim=int(shape[0]),
-            dt=dt,
-            dt_source=dt_source,
-            joints=joints,
-            description=description,
-            reset_obs=tuple(float(v) for v in np.asarray(obs, dtype=np.float64)),
-        )
+        return describe_gym_env(env, env_spec.id)
     finally:
         env.close()
+
+
+def describe_gym_env(env: Any, env_id: str) -> EnvInfo:  # noqa: ANN401 - a gymnasium.Env
+    """What resolution needs, read from an env instance (the user's own, for :func:`bfc.wrap`).
+
+    The env is reset once with ``seed=0`` (the reset observation is the nominal value of raw indices).
+
+    Raises:
+        BfcSpecError: The env has a non-flat observation space.
+    """
+    shape = env.observation_space.shape
+    if shape is None or len(shape) != 1:
+        raise BfcSpecError(
+            f"env {env_id!r} has observation space {env.observation_space}; bfc needs a flat Box",
+            field="env.id",
+            fix="flatten the observation (gymnasium.wrappers.FlattenObservation) in an env of your own",
+        )
+    own_info = getattr(env.unwrapped, "bfc_env_info", None)
+    if callable(own_info):
+        return own_info()
+    dt, dt_source = _gym_dt(env)
+    description = None
+    joints: dict[str, JointSlot] = {}
+    if hasattr(env.unwrapped, "model") and hasattr(env.unwrapped, "data"):
+        from bfc.robot import describe_env
+
+        description = describe_env(env)
+        for joint in description.joints:
+            if joint.obs_index is not None:
+                joints[joint.name] = JointSlot(obs_index=joint.obs_index, obs_vel_index=joint.obs_vel_index)
+    obs, _ = env.reset(seed=0)
+    return EnvInfo(
+        env_id=env_id,
+        obs_dim=int(shape[0]),
+        dt=dt,
+        dt_source=dt_source,
+        joints=joints,
+        description=description,
+        reset_obs=tuple(float(v) for v in np.asarray(obs, dtype=np.float64)),
+    )

@@ -67,35 +67,42 @@ def _zero_action(space: Any) -> Any:  # noqa: ANN401 - a gymnasium space and its
 
 
 def _gym_trajectory(env_spec: EnvSpec, steps: int, seed: int, actions: ProbeActions) -> Trajectory:
-    from bfc.compiler.env_info import _gym_dt, make_gym_env
+    from bfc.compiler.env_info import make_gym_env
 
     env = make_gym_env(env_spec)
     try:
-        env.action_space.seed(seed)
-        obs, _ = env.reset(seed=seed)
-        zero = _zero_action(env.action_space)
-        prev = np.asarray(obs, dtype=np.float64)
-        dim = prev.shape[0]
-        o, p = np.empty((steps, dim)), np.empty((steps, dim))
-        reward = np.empty(steps)
-        first, last = np.zeros(steps, dtype=bool), np.zeros(steps, dtype=bool)
-        episodes, new_episode = 1, True
-        for t in range(steps):
-            action = env.action_space.sample() if actions == "random" else zero
-            obs, r, terminated, truncated, _ = env.step(action)
-            reached = np.asarray(obs, dtype=np.float64)
-            o[t], p[t], reward[t], first[t] = reached, prev, float(r), new_episode
-            new_episode = bool(terminated or truncated)
-            last[t] = new_episode or t == steps - 1
-            if new_episode and t < steps - 1:
-                obs, _ = env.reset()
-                episodes += 1
-                reached = np.asarray(obs, dtype=np.float64)
-            prev = reached
-        dt, _ = _gym_dt(env)
-        return Trajectory(o, p, reward, first, last, dt, episodes)
+        return _trajectory_of(env, steps, seed, actions)
     finally:
         env.close()
+
+
+def _trajectory_of(env: Any, steps: int, seed: int, actions: ProbeActions) -> Trajectory:  # noqa: ANN401
+    """Record ``steps`` transitions of a Gymnasium env instance (reset with ``seed`` first)."""
+    from bfc.compiler.env_info import _gym_dt
+
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed)
+    zero = _zero_action(env.action_space)
+    prev = np.asarray(obs, dtype=np.float64)
+    dim = prev.shape[0]
+    o, p = np.empty((steps, dim)), np.empty((steps, dim))
+    reward = np.empty(steps)
+    first, last = np.zeros(steps, dtype=bool), np.zeros(steps, dtype=bool)
+    episodes, new_episode = 1, True
+    for t in range(steps):
+        action = env.action_space.sample() if actions == "random" else zero
+        obs, r, terminated, truncated, _ = env.step(action)
+        reached = np.asarray(obs, dtype=np.float64)
+        o[t], p[t], reward[t], first[t] = reached, prev, float(r), new_episode
+        new_episode = bool(terminated or truncated)
+        last[t] = new_episode or t == steps - 1
+        if new_episode and t < steps - 1:
+            obs, _ = env.reset()
+            episodes += 1
+            reached = np.asarray(obs, dtype=np.float64)
+        prev = reached
+    dt, _ = _gym_dt(env)
+    return Trajectory(o, p, reward, first, last, dt, episodes)
 
 
 def _batched_trajectory(env_spec: EnvSpec, steps: int, seed: int, actions: ProbeActions) -> Trajectory:
@@ -145,7 +152,13 @@ def _batched_trajectory(env_spec: EnvSpec, steps: int, seed: int, actions: Probe
             close()
 
 
-def record_trajectory(env_spec: EnvSpec, steps: int, seed: int = 0, actions: ProbeActions = "random") -> Trajectory:
+def record_trajectory(
+    env_spec: EnvSpec,
+    steps: int,
+    seed: int = 0,
+    actions: ProbeActions = "random",
+    env: Any = None,  # noqa: ANN401 - a gymnasium.Env
+) -> Trajectory:
     """Run ``steps`` transitions of the spec's env (unshaped) and record them.
 
     Args:
@@ -153,6 +166,7 @@ def record_trajectory(env_spec: EnvSpec, steps: int, seed: int = 0, actions: Pro
         steps: Transitions to record (all envs together; a batched env rounds up to whole steps of its envs).
         seed: Seeds the resets and the actions: the same seed gives the same trajectory.
         actions: ``random`` or ``zero``.
+        env: Record this Gymnasium env instance instead of building the spec's (it is reset first).
 
     Returns:
         The trajectory.
@@ -162,6 +176,8 @@ def record_trajectory(env_spec: EnvSpec, steps: int, seed: int = 0, actions: Pro
     """
     from bfc.envs.registry import batched_env_ids
 
+    if env is not None:
+        return _trajectory_of(env, steps, seed, actions)
     if env_spec.id in batched_env_ids():
         return _batched_trajectory(env_spec, steps, seed, actions)
     return _gym_trajectory(env_spec, steps, seed, actions)

@@ -9,10 +9,11 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 from bfc import __version__
 from bfc.barrier.kernels import check_kernel_params, get_kernel
-from bfc.compiler.env_info import EnvInfo, probe_env
+from bfc.compiler.env_info import EnvInfo, describe_gym_env, probe_env
 from bfc.compiler.resolved import BoundProvenance, ResolvedBarrier, ResolvedEntry, ResolvedSpec
 from bfc.errors import BfcError, BfcSpecError
 from bfc.robot import JointLimits, RobotDescription, load_robot
@@ -364,11 +365,16 @@ def _resolve_barrier(
     )
 
 
-def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
+def resolve_spec(loaded: LoadedSpec, env: Any = None, env_kwargs: dict[str, Any] | None = None) -> ResolvedSpec:  # noqa: ANN401
     """Resolve a loaded spec against its env and robot.
 
     Args:
         loaded: A validated spec (see :func:`bfc.spec.load_spec`).
+        env: An env instance to resolve against instead of building the spec's (:func:`bfc.wrap`); its layout,
+            dt and nominal pose are read from it, and a ``weight: auto`` probe runs on it.
+        env_kwargs: Constructor kwargs that replace the spec's ``env.kwargs`` entries (``bfc.make_env(spec,
+            **kwargs)``): resolution reads the env they build, so a kwarg that changes the layout changes the
+            indices too.
 
     Returns:
         The frozen resolved spec.
@@ -377,8 +383,11 @@ def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
         BfcSpecError: Every problem found (unknown joint, index out of range, nominal pose outside, ...).
     """
     spec = loaded.spec
+    if env_kwargs:
+        kwargs = {**spec.env.kwargs, **env_kwargs}  # recorded in the lock, so the run rebuilds the same env
+        spec = spec.model_copy(update={"env": spec.env.model_copy(update={"kwargs": kwargs})})
     try:
-        info = probe_env(spec.env)
+        info = describe_gym_env(env, spec.env.id) if env is not None else probe_env(spec.env)
     except BfcError as e:
         raise BfcSpecError(e.message, file=loaded.path, field=e.field or "env", fix=e.fix) from e
     sources = _load_robot_descriptions(loaded, info)
@@ -395,7 +404,9 @@ def resolve_spec(loaded: LoadedSpec) -> ResolvedSpec:
     if any(b.weight == "auto" for b in spec.barriers):
         from bfc.compiler.calibrate import calibrate_weights
 
-        barriers = calibrate_weights(barriers, spec.barriers, spec.env, float(dt), spec.scale_by_dt, loaded.path)
+        barriers = calibrate_weights(
+            barriers, spec.barriers, spec.env, float(dt), spec.scale_by_dt, loaded.path, env=env
+        )
     return ResolvedSpec(
         bfc_version=__version__,
         spec_file=loaded.path.name if loaded.path is not None else None,
