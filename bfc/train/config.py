@@ -45,10 +45,11 @@ class TrainerSpec(BaseModel):
 
 
 def parse_trainer(raw: dict[str, Any] | None, file: str | None) -> TrainerSpec:
-    """Validate a spec's ``trainer`` section.
+    """Validate a spec's ``trainer`` section, its hyperparameters against the trainer's own signatures too.
 
     Raises:
-        BfcSpecError: The section is missing or invalid (field paths start with ``trainer.``).
+        BfcSpecError: The section is missing or invalid, or names keys the trainer does not take (field paths
+            start with ``trainer.``).
     """
     if raw is None:
         raise BfcSpecError(
@@ -58,8 +59,12 @@ def parse_trainer(raw: dict[str, Any] | None, file: str | None) -> TrainerSpec:
             fix=f"add e.g. trainer: {{algo: sb3.td3, timesteps: 100000}} (algos: {', '.join(ALGOS)})",
         )
     try:
-        return TrainerSpec.model_validate(raw)
+        trainer = TrainerSpec.model_validate(raw)
     except ValidationError as e:
         error = validation_error_to_spec_error(e, file)
         field = f"trainer.{error.field}" if error.field else "trainer"
         raise BfcSpecError(error.message, file=file, field=field, fix=error.fix) from e
+    from bfc.train.config_check import check_trainer
+
+    check_trainer(trainer, file)  # the trainer's own signatures: a typo is exit 2 before a run directory exists
+    return trainer
