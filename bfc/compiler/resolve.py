@@ -24,6 +24,7 @@ from bfc.spec.models import (
     CustomBarrierSpec,
     ExponentialBarrierSpec,
     QuadraticBarrierSpec,
+    Spec,
 )
 
 __all__ = ["resolve_spec"]
@@ -365,6 +366,33 @@ def _resolve_barrier(
     )
 
 
+_FILE_KWARG_SUFFIXES = ("_file", "_path")
+"""``env.kwargs`` whose name ends so name a file (Gymnasium's ``xml_file``), resolved like ``robot:``."""
+
+
+def _with_spec_relative_files(loaded: LoadedSpec) -> Spec:
+    """The spec with file kwargs (``xml_file: my_robot.xml``) that exist beside the spec made absolute.
+
+    ``robot:`` paths are relative to the spec file; env kwargs naming files are too, so a spec works from any
+    working directory. A name with no such file beside the spec is left as written (Gymnasium reads a bare
+    ``xml_file`` from its own assets folder).
+    """
+    spec = loaded.spec
+    base = loaded.base_dir
+    kwargs = dict(spec.env.kwargs)
+    changed = False
+    for key, value in kwargs.items():
+        if not (isinstance(value, str) and key.endswith(_FILE_KWARG_SUFFIXES)) or Path(value).is_absolute():
+            continue
+        candidate = (base / value).resolve() if base is not None else None
+        if candidate is not None and candidate.is_file():
+            kwargs[key] = str(candidate)
+            changed = True
+    if not changed:
+        return spec
+    return spec.model_copy(update={"env": spec.env.model_copy(update={"kwargs": kwargs})})
+
+
 def resolve_spec(loaded: LoadedSpec, env: Any = None, env_kwargs: dict[str, Any] | None = None) -> ResolvedSpec:  # noqa: ANN401
     """Resolve a loaded spec against its env and robot.
 
@@ -382,7 +410,7 @@ def resolve_spec(loaded: LoadedSpec, env: Any = None, env_kwargs: dict[str, Any]
     Raises:
         BfcSpecError: Every problem found (unknown joint, index out of range, nominal pose outside, ...).
     """
-    spec = loaded.spec
+    spec = _with_spec_relative_files(loaded)
     if env_kwargs:
         kwargs = {**spec.env.kwargs, **env_kwargs}  # recorded in the lock, so the run rebuilds the same env
         spec = spec.model_copy(update={"env": spec.env.model_copy(update={"kwargs": kwargs})})

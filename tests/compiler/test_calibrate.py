@@ -86,9 +86,15 @@ def cheetah(**barrier) -> dict:
     return {"env": "HalfCheetah-v5", "robot": "env", "scale_by_dt": True, "barriers": [base | barrier]}
 
 
+class _NoAliases(yaml.SafeDumper):
+    def ignore_aliases(self, data):
+        return True
+
+
 def write_spec(tmp_path, data, name="spec.yaml"):
     path = tmp_path / name
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    # No anchors: a spec may not contain YAML aliases, and safe_dump writes one for a list used twice.
+    path.write_text(yaml.dump(data, Dumper=_NoAliases, sort_keys=False))
     return path
 
 

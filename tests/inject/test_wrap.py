@@ -1,5 +1,7 @@
 """The spec is resolved against the env that is shaped: kwargs of make_env / make_vector_env, and bfc.wrap(env)."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -77,3 +79,22 @@ def test_the_width_check_names_the_mismatch():
     with pytest.raises(BfcSpecError, match="12 observation entries but the spec was resolved against 11") as err:
         check_width(12, compiled, "env 'Hopper-v5'")
     assert err.value.field == "env.kwargs"
+
+
+def test_env_kwargs_naming_files_resolve_relative_to_the_spec(tmp_path, monkeypatch):
+    import shutil
+
+    import yaml
+
+    assets = Path(gym.__file__).parent / "envs" / "mujoco" / "assets"
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    shutil.copy(assets / "hopper.xml", folder / "my_hopper.xml")
+    raw = yaml.safe_load(HOPPER.read_text())
+    raw["env"] = {"id": "Hopper-v5", "kwargs": {"xml_file": "my_hopper.xml"}}
+    spec = folder / "spec.yaml"
+    spec.write_text(yaml.safe_dump(raw))
+    monkeypatch.chdir(tmp_path)  # not the spec's folder
+    compiled = compile_spec(spec)
+    assert compiled.resolved.env.kwargs["xml_file"] == str((folder / "my_hopper.xml").resolve())
+    assert bfc.make_env(compiled).observation_space.shape == (11,)
