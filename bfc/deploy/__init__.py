@@ -3,13 +3,16 @@
 Modules, one job each:
 
 - :mod:`~bfc.deploy.manifest`: the bundle's ``manifest.json`` (layouts, gains, joint order and SDK remap,
-  compiled barrier, file hashes) and the check against a robot;
+  compiled barrier, file hashes, digest), its validation, and the check against a robot;
+- :mod:`~bfc.deploy.limits`: the robot's own hard joint limits (``robots/go1/sdk_limits.yaml``), which a bundle may
+  only narrow;
 - :mod:`~bfc.deploy.export`: :func:`~bfc.deploy.export.export_run` (``bfc export``): TorchScript + ONNX with the
   observation normaliser folded in;
 - :mod:`~bfc.deploy.policy`: a bundle's policy behind one call, onnxruntime or TorchScript;
 - :mod:`~bfc.deploy.observation`: the observation from a robot state, as the manifest says;
 - :mod:`~bfc.deploy.safety`: target clipping and trips from the run's own barrier;
 - :mod:`~bfc.deploy.loop`: the fixed-rate loop (ramp, policy, damping, timing);
+- :mod:`~bfc.deploy.signals`: SIGINT, SIGTERM and SIGHUP lead to the loop's damping shutdown;
 - :mod:`~bfc.deploy.log`: the per-step log and :func:`~bfc.deploy.log.summarise_log`;
 - :mod:`~bfc.deploy.backends`: sim, replay and Unitree SDK backends;
 - :mod:`~bfc.deploy.go1`: :func:`~bfc.deploy.go1.deploy_go1` (``bfc deploy go1``).

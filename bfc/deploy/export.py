@@ -8,7 +8,8 @@ has no normaliser state to get wrong. ONNX is written by the TorchScript-based e
 opset 18, as rsl-rl's ``export_policy_to_onnx``), with a dynamic batch axis.
 
 Every file is written to a temp file beside it and renamed; ``manifest.json`` is written last and carries the
-sha256 of the policy files, so a bundle with a manifest is complete.
+sha256 of the policy files and the ``digest`` of its own content (which includes them), so a bundle with a
+manifest is complete, and an edit to any of its files is refused at deploy time.
 """
 
 from __future__ import annotations
@@ -306,7 +307,7 @@ def export_run(
         normalizer_folded=folded,
         policy=files,
     )
-    text = manifest.to_json()
+    text = manifest.with_digest().to_json()
     _atomic(out / MANIFEST_NAME, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     return out
 

@@ -1,8 +1,11 @@
 """``bfc deploy go1``: run a bundle on a Go1, simulated (``sim``), recorded (``replay``) or real (``unitree``).
 
-:func:`deploy_go1` is what the CLI calls: it loads the bundle (checking the policy file's sha256), builds the
-backend, runs the :class:`~bfc.deploy.loop.ControlLoop` and returns a :class:`DeployReport` with the trip (if
-any), the loop timing, the log path and the log's metrics (:func:`~bfc.deploy.log.summarise_log`).
+:func:`deploy_go1` is what the CLI calls: it loads and validates the bundle (every manifest field, the manifest's
+digest, every policy file's sha256, the kernels, the bounds against the robot's hard limits; see
+:mod:`bfc.deploy.manifest`), builds the backend, runs the :class:`~bfc.deploy.loop.ControlLoop` and returns a
+:class:`DeployReport` with the trip (if any), the loop timing, the log path and the log's metrics
+(:func:`~bfc.deploy.log.summarise_log`). A refused bundle is a :class:`~bfc.errors.BfcError` (exit code 2 on the
+command line) and nothing is sent; a run that ends in a trip (a signal included) exits 1.
 """
 
 from __future__ import annotations
@@ -55,7 +58,7 @@ class DeployReport(LoopResult):
                 f"{s.get('action_change', float('nan')):.4f}, violations {s.get('violation_fraction', 0):.3f}, "
                 f"min h {s.get('min_h', float('nan')):.3f}"
             )
-        if "final_base_height" in s:
+        if "final_base_height" in s and s.get("policy_steps"):
             out.append(
                 f"sim ground truth: moved {s.get('distance_x_m', float('nan')):.2f} m in x at "
                 f"{s.get('mean_vx', float('nan')):.2f} m/s, trunk height {s.get('min_base_height', float('nan')):.3f}"
@@ -156,10 +159,12 @@ def deploy_go1(
 
     Raises:
         ManifestMismatch: The bundle does not fit the backend's robot (nothing was sent).
-        BfcError: Bad bundle, backend or options; ``unitree`` without ``yes_real_robot``.
+        BfcError: Bad, edited or unsafe bundle (nothing was sent), backend or options; ``unitree`` without
+            ``yes_real_robot``.
     """
     directory = resolve_bundle(bundle)
     manifest = Manifest.load(directory)
+    manifest.verify_files(directory)  # the whole bundle, not only the runtime's file: an edit to either is refused
     if realtime is None:
         realtime = backend == "unitree"
     policy = load_policy(directory, runtime=runtime, manifest=manifest)

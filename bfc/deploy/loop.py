@@ -11,13 +11,25 @@ One period (``manifest.control.dt``, 0.02 s for the Go1 bundles)::
     targets = safety.clip_targets(targets)               # barrier bounds minus a margin
     backend.send(targets, kp, kd)
 
-Order of events: the manifest is checked against ``backend.robot`` and the policy is probed with a zero
-observation **before** ``backend.start()``: a mismatch raises :class:`~bfc.deploy.manifest.ManifestMismatch` and
+Order of events: the manifest's fields are validated (finite, gains in the SDK's range, bounds, rates; see
+:mod:`bfc.deploy.manifest`), the barrier is rebuilt (no kernel may import code) and its bounds checked against
+the robot's hard limits (:mod:`bfc.deploy.limits`) when the loop is built; the manifest is checked against
+``backend.robot`` and the policy is probed with a zero observation **before** ``backend.start()``: any refusal
+raises a :class:`~bfc.errors.BfcError` (:class:`~bfc.deploy.manifest.ManifestMismatch` for a robot mismatch) and
 nothing is ever sent. Start-up: the loop ramps from the measured pose to the default pose over ``ramp_s``
 (linear interpolation, each target's change capped at ``ramp_max_step`` rad per period; the ramp lasts until
-the targets reach the default pose), then hands over to the policy. Shut-down (end of ``duration_s``, Ctrl-C,
-a safety trip, an exception): damping (``backend.damp()``) every period for ``damp_s``, then
-``backend.stop()``; after a trip nothing but damping is sent.
+the targets reach the default pose), then hands over to the policy. Shut-down (end of ``duration_s``, Ctrl-C or
+SIGINT, SIGTERM, SIGHUP, a safety trip, a watchdog trip, an exception of the backend or the policy): damping
+(``backend.damp()``) every period for ``damp_s``, then ``backend.stop()``; after a trip nothing but damping is
+sent. Signal handlers are installed for the run (:class:`~bfc.deploy.signals.SignalGuard`) and the previous ones
+restored afterwards; a second signal while damping ends the damping hold early, not the damping.
+
+In real time, the backend's command watchdog (:class:`~bfc.deploy.backends.base.CommandWatchdog`) gets a timeout
+of ``safety.watchdog_periods`` control periods before the backend starts; the backend damps by itself when the
+loop stops refreshing the position command for that long (a stalled policy), and the loop, which polls the
+watchdog before every send, then trips with reason ``watchdog``. In lock-step (``realtime=False``) the watchdog is
+off: the world only moves when the loop calls ``advance``, so a slow period holds nothing stale (and a loaded
+machine must not trip a simulation).
 
 ``realtime=True`` paces periods with a monotonic clock (sleeping to each deadline; a late period counts as an
 overrun and the schedule restarts from now); ``realtime=False`` runs periods back to back and calls
@@ -29,21 +41,23 @@ implemented.
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bfc.deploy.backends.base import Backend, RobotState
+from bfc.deploy.backends.base import Backend, CommandWatchdog, RobotState
 from bfc.deploy.log import PHASES, StepLog, summarise_log
 from bfc.deploy.manifest import Manifest
 from bfc.deploy.observation import ObservationBuilder, roll_pitch
 from bfc.deploy.policy import Policy
 from bfc.deploy.safety import SafetyConfig, SafetyMonitor, Trip, TripReason
+from bfc.deploy.signals import ShutdownSignal, SignalGuard
 from bfc.errors import BfcError
 
 __all__ = ["ControlLoop", "LoopResult", "Ramp", "TimingStats", "summarise_log"]
@@ -161,7 +175,8 @@ class LoopResult:
     trip: Trip | None
     """The safety trip, if any (``None`` for a run that reached its duration)."""
     end_reason: str
-    """``duration``, ``trip``, ``interrupted`` or ``error``."""
+    """``duration``, ``trip`` (a safety or watchdog trip), ``interrupted`` (Ctrl-C, SIGINT), ``signal`` (SIGTERM,
+    SIGHUP) or ``error``."""
     timing: TimingStats
     log_path: Path | None
     warnings: int = 0
@@ -190,6 +205,10 @@ class ControlLoop:
         clock: Monotonic clock (s).
         sleep: Sleep function (s).
         echo: Called with each trip / warning line (the CLI prints them).
+
+    Raises:
+        BfcError: The manifest fails validation, a barrier kernel cannot be resolved without importing code, or
+            the bundle's bounds are wider than the robot's hard limits (nothing has been sent).
     """
 
     def __init__(
@@ -210,6 +229,7 @@ class ControlLoop:
         sleep: Callable[[float], None] = time.sleep,
         echo: Callable[[str], None] | None = None,
     ) -> None:
+        manifest.revalidate()  # a manifest built in code (or model_copy'd) skipped the load-time checks
         self.manifest = manifest
         self.policy = policy
         self.backend = backend
@@ -274,6 +294,11 @@ class ControlLoop:
             Exception: An exception of the backend or the policy, re-raised after damping and stopping.
         """
         self.preflight()
+        with SignalGuard() as guard, _frozen_heap():
+            return self._run(guard)
+
+    def _run(self, guard: SignalGuard) -> LoopResult:
+        """:meth:`run` after the pre-flight checks, with the shutdown signals raising."""
         mon = self.monitor
         lower, upper = mon.lower, mon.upper
         log = StepLog(
@@ -303,6 +328,9 @@ class ControlLoop:
         starting = started = False
         k = 0
         last_action = np.zeros(len(self.manifest.joints))
+        watchdog = self._watchdog()
+        if watchdog is not None:  # lock-step: the world waits for the loop, a slow period holds nothing stale
+            watchdog.timeout_s = mon.config.watchdog_periods * self.dt if self.realtime else None
         try:
             starting = True
             self.backend.start()
@@ -331,6 +359,8 @@ class ControlLoop:
                     if trip is None:
                         action = np.clip(action, -self.clip, self.clip)
                         targets = mon.clip_targets(self.default + self.scale * action)
+                if trip is None and targets is not None and watchdog is not None and watchdog.poll():
+                    trip = mon.trip(TripReason.WATCHDOG, str(watchdog.message), k)  # the backend is damping already
                 if trip is not None or targets is None:  # nothing is sent in the tripping period
                     self._row(log, k, t_start, state, obs, action, None, "damp", self.clock() - t_start)
                     counts["damp"] += 1
@@ -345,17 +375,20 @@ class ControlLoop:
                 deadline, late = self._pace(deadline)
                 overruns += late
             end = "trip" if trip is not None else "duration"
-        except KeyboardInterrupt:
-            trip = mon.trip(TripReason.INTERRUPTED, "Ctrl-C (KeyboardInterrupt)", k)
+        except KeyboardInterrupt as e:  # Ctrl-C, and SIGINT / SIGTERM / SIGHUP through the guard
+            guard.disarm()
+            reason, message, end = _interruption(e)
+            trip = mon.trip(reason, message, k)
             self.echo(f"TRIP {trip}")
-            end = "interrupted"
         except Exception as e:  # noqa: BLE001 - re-raised below, after damping
+            guard.disarm()
             trip = mon.trip(TripReason.ERROR, f"{type(e).__name__}: {e}", k)
             self.echo(f"TRIP {trip}")
             end, error = "error", e
         finally:
+            guard.disarm()  # from here a signal is recorded, never raised: nothing may skip the damping
             if started:
-                counts["damp"] += self._shut_down(log, k + 1)
+                counts["damp"] += self._shut_down(log, k + 1, guard)
             elif starting:  # start() failed or was interrupted: nothing was commanded; release what it opened
                 with contextlib.suppress(Exception):
                     self.backend.stop()
@@ -399,32 +432,67 @@ class ControlLoop:
         self.sleep(deadline - now)
         return deadline, 0
 
-    def _shut_down(self, log: StepLog, k0: int) -> int:
+    def _watchdog(self) -> CommandWatchdog | None:
+        """The backend's command watchdog, if it has one."""
+        watchdog = getattr(self.backend, "watchdog", None)
+        return watchdog if isinstance(watchdog, CommandWatchdog) else None
+
+    def _damp(self, failures: list[Exception]) -> bool:
+        """One damping command; an exception is recorded (and echoed) so the next period tries again."""
+        try:
+            self.backend.damp()
+        except Exception as e:  # noqa: BLE001 - keep trying every period; raised after stop if none got through
+            if not failures:
+                self.echo(f"ERROR damping failed ({type(e).__name__}: {e}); retrying every period")
+            failures.append(e)
+            return False
+        return True
+
+    def _shut_down(self, log: StepLog, k0: int, guard: SignalGuard | None = None) -> int:
         """Damping every period for ``damp_s``, then stop; returns the damping periods logged.
 
-        A period whose state cannot be read is still damped, but not logged or counted.
+        A period whose state cannot be read, or whose damping command raised, is still damped (tried again the
+        next period), but not logged or counted. A signal (or Ctrl-C) during the hold ends the hold early after
+        one more damping command.
+
+        Raises:
+            Exception: The first damping error, after ``stop()``, when no damping command got through at all.
         """
         steps = max(1, round(self.damp_s / self.dt))
         done = 0
+        failures: list[Exception] = []
+        attempts = 0
+        signals_before = len(guard.received) if guard is not None else 0
         deadline = self.clock()
         try:
             for i in range(steps):
                 t_start = self.clock()
-                self.backend.damp()
-                try:
-                    state = self.backend.read_state()
-                    obs = self.build_obs(state, self.command, np.zeros(len(self.default)))
-                    self._row(log, k0 + i, t_start, state, obs, None, None, "damp", self.clock() - t_start)
-                    done += 1
-                except Exception:  # noqa: BLE001 - keep damping even when the state cannot be read
-                    pass
+                damped = self._damp(failures)
+                attempts += 1
+                if guard is not None and len(guard.received) > signals_before:
+                    break  # asked again to stop: damping is in place, end the hold
+                if damped:
+                    done += self._log_damping(log, k0 + i, t_start)
                 if i + 1 < steps:
                     deadline, _ = self._pace(deadline)
         except KeyboardInterrupt:
-            self.backend.damp()  # a second Ctrl-C ends the damping hold early, not the damping
+            self._damp(failures)  # a second Ctrl-C ends the damping hold early, not the damping
+            attempts += 1
         finally:
             self.backend.stop()
+        if failures and len(failures) >= attempts:
+            raise failures[0]
         return done
+
+    def _log_damping(self, log: StepLog, k: int, t_start: float) -> int:
+        """Log one damping period; returns 1, or 0 when the state cannot be read (the damping goes on)."""
+        try:
+            state = self.backend.read_state()
+            obs = self.build_obs(state, self.command, np.zeros(len(self.default)))
+            self._row(log, k, t_start, state, obs, None, None, "damp", self.clock() - t_start)
+        except Exception:  # noqa: BLE001 - keep damping even when the state cannot be read
+            return 0
+        return 1
 
     def _row(self, log: StepLog, k: int, t: float, state: RobotState, obs: np.ndarray, action: np.ndarray | None,
              targets: np.ndarray | None, phase: str, compute: float) -> None:  # fmt: skip
@@ -465,3 +533,30 @@ class ControlLoop:
         }
         row.update({f"gt_{key}": float(value) for key, value in state.extra.items()})
         log.append(row)
+
+
+@contextlib.contextmanager
+def _frozen_heap() -> Iterator[None]:
+    """Keep the objects alive at the start (torch, MuJoCo, the policy) out of the garbage collector during the run.
+
+    A full collection scans every tracked object: with torch loaded it takes 30-160 ms here, a stall of several
+    control periods that would hold a stale target (and trip the command watchdog). ``gc.freeze`` moves them to a
+    generation the collector skips; they are handed back afterwards, unless the caller had frozen some itself.
+    """
+    mine = gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        yield
+    finally:
+        if mine:
+            gc.unfreeze()
+
+
+def _interruption(e: KeyboardInterrupt) -> tuple[TripReason, str, str]:
+    """Trip reason, message and end reason of a Ctrl-C or a shutdown signal."""
+    if not isinstance(e, ShutdownSignal):
+        return TripReason.INTERRUPTED, "Ctrl-C (KeyboardInterrupt)", "interrupted"
+    if e.name == "SIGINT":
+        return TripReason.INTERRUPTED, "SIGINT (Ctrl-C)", "interrupted"
+    why = {"SIGTERM": "asked to terminate", "SIGHUP": "the terminal or ssh session closed"}.get(e.name, "signal")
+    return TripReason.SIGNAL, f"{e.name} received ({why})", "signal"

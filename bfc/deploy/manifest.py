@@ -13,17 +13,40 @@ Joint order: ``joints`` is the policy's order; ``motor_order`` is the Unitree SD
 (FR(0, 1, 2), FL(3, 4, 5), RR(6, 7, 8), RL(9, 10, 11), each hip, thigh, calf) and ``motor_index[j]`` the SDK
 motor of policy joint ``j`` (``motor_order[motor_index[j]] == joints[j]``, checked at load). The backends remap
 with ``motor_index`` only; the names are there to check it.
+
+Validation (nothing is sent from a bundle that fails it; every refusal is a :class:`~bfc.errors.BfcError` naming
+the file, the field and the fix, exit code 2 on the command line):
+
+- every number is finite (no NaN or inf anywhere);
+- ``gains.kp`` in ``[0, KP_MAX]`` and ``gains.kd`` in ``[0, KD_MAX]`` (the range the Unitree backend packs; values
+  outside are refused, not clipped), ``gains.torque_limit > 0``;
+- each barrier entry has ``lower < upper``, and ``action.default_pose`` lies strictly inside each joint's bounds;
+- ``control.dt == 1 / control.rate_hz`` (relative tolerance :data:`DT_RTOL`);
+- ``format_version`` is one this bfc reads (:data:`FORMAT_VERSIONS`);
+- each policy ``file`` is a relative path inside the bundle directory (no ``..``, not absolute; checked again after
+  resolving links when the bundle is loaded);
+- ``digest`` (format 2) is the sha256 of the manifest's canonical content (:meth:`Manifest.content_digest`), which
+  includes each policy file's sha256: an edit to ``manifest.json`` is refused as a changed manifest, an edit to a
+  policy file as a changed policy file (:meth:`Manifest.verify_files`). Format 1 manifests (no digest) still load;
+  their policy files are still checked against their sha256. The digest guards against accidents and hand edits,
+  not against someone who recomputes it;
+- each barrier kernel resolves through :func:`bfc.barrier.kernels.get_kernel`, which refuses ``module:function``
+  names unless imports are allowed (``bfc --allow-imports``): a manifest cannot make the deploy side import code.
+
+The robot's hard joint limits (``robots/go1/sdk_limits.yaml``) are checked by the safety monitor
+(:mod:`bfc.deploy.limits`): the bundle's bounds may only narrow them.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from pathlib import Path
+import math
+from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from bfc.errors import BfcError
 
@@ -32,6 +55,11 @@ if TYPE_CHECKING:
     from bfc.deploy.backends.base import RobotDescription
 
 __all__ = [
+    "DT_RTOL",
+    "FORMAT_VERSION",
+    "FORMAT_VERSIONS",
+    "KD_MAX",
+    "KP_MAX",
     "MANIFEST_NAME",
     "OBS_SOURCES",
     "SDK_MOTOR_ORDER",
@@ -42,16 +70,32 @@ __all__ = [
     "ControlSpec",
     "Manifest",
     "ManifestMismatch",
+    "ManifestProblems",
     "ObsGroup",
     "ObsLayout",
     "PDGains",
     "PolicyFile",
     "RunSource",
+    "manifest_digest",
     "sha256_file",
 ]
 
 MANIFEST_NAME = "manifest.json"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""Format of the manifests this bfc writes (2: with ``digest``)."""
+FORMAT_VERSIONS = (2,)
+"""Formats this bfc reads. Format 1 had no ``digest``: reading it would let anyone who edits a manifest drop the
+digest and set ``format_version: 1`` to pass every edit (no format-1 bundle was ever committed; re-export)."""
+KP_MAX = 100.0
+"""Largest joint stiffness (N m / rad) a bundle may ask for: the cap of the Unitree backend's packing (the SDK
+carries ``Kp`` as ``u16(Kp * 32)``; bfc never packs more than 100)."""
+KD_MAX = 10.0
+"""Largest joint damping (N m s / rad) a bundle may ask for: the Unitree backend's cap (``Kd`` travels as
+``u16(Kd * 16)``)."""
+DT_RTOL = 1e-9
+"""Relative tolerance of ``control.dt == 1 / control.rate_hz``."""
+_SHA256 = r"^[0-9a-f]{64}$"
+_FIX = "re-export the run with `bfc export RUN` instead of editing manifest.json"
 
 SDK_MOTOR_ORDER = tuple(f"{leg}_{part}_joint" for leg in ("FR", "FL", "RR", "RL") for part in ("hip", "thigh", "calf"))
 """The Unitree legged SDK's motor order (``FR_0 .. RL_2``) as joint names."""
@@ -69,7 +113,28 @@ OBS_SOURCES: dict[str, str] = {
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # allow_inf_nan=False: a NaN or inf anywhere in a manifest (JSON's NaN / Infinity tokens) is refused
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class ManifestProblems(ValueError):
+    """Everything wrong with one manifest, each as ``(field, message)`` (raised inside pydantic validation)."""
+
+    def __init__(self, problems: list[tuple[str, str]]) -> None:
+        self.problems = list(problems)
+        super().__init__("; ".join(f"{f}: {m}" for f, m in self.problems))
+
+
+def _bundle_path_problem(value: str) -> str | None:
+    """Why ``value`` is not a relative path inside a bundle directory (``None``: it is)."""
+    posix, windows = PurePosixPath(value), PureWindowsPath(value)
+    if not value or value in {".", "./"}:
+        return "is empty; name a file inside the bundle directory"
+    if posix.is_absolute() or windows.is_absolute() or windows.drive or "\\" in value:
+        return f"{value!r} is an absolute path; policy files are named relative to the bundle directory"
+    if ".." in posix.parts:
+        return f"{value!r} leaves the bundle directory ('..'); policy files must lie inside it"
+    return None
 
 
 class ObsGroup(_Model):
@@ -205,15 +270,35 @@ class BarrierManifest(_Model):
             )
         return cls(dt=barrier.dt, scale_by_dt=barrier.scale_by_dt, terms=tuple(terms))
 
-    def compile(self, check_nan: bool = False) -> Barrier:
+    def resolve_kernels(self, source: str | Path | None = None) -> None:
+        """Look every term's kernel up through :func:`bfc.barrier.kernels.get_kernel` (no import without consent).
+
+        Raises:
+            BfcError: An unknown kernel, or a ``module:function`` name while imports are not allowed; names the
+                field ``barrier.terms.<i>.kernel``.
+        """
+        from bfc.barrier.kernels import get_kernel
+
+        for i, term in enumerate(self.terms):
+            try:
+                get_kernel(term.kernel)
+            except BfcError as e:
+                raise BfcError(e.message, file=source, field=f"barrier.terms.{i}.kernel", fix=e.fix) from e
+
+    def compile(self, check_nan: bool = False, source: str | Path | None = None) -> Barrier:
         """Rebuild the compiled barrier (the same constants the run was shaped with).
+
+        Every kernel is resolved first (:meth:`resolve_kernels`), so a kernel that would import code is refused
+        here, not at the first evaluation.
 
         Args:
             check_nan: Raise on NaN constrained entries (off: the safety monitor checks finiteness itself).
+            source: The manifest file, for error messages.
         """
         from bfc.barrier.compiled import Barrier
         from bfc.compiler.compile import compile_terms
 
+        self.resolve_kernels(source)
         terms = compile_terms(self.terms)
         return Barrier(terms=terms, dt=self.dt, scale_by_dt=self.scale_by_dt, check_nan=check_nan)
 
@@ -239,10 +324,19 @@ class PolicyFile(_Model):
     """One exported policy file of the bundle."""
 
     file: str
-    sha256: str
+    """Path relative to the bundle directory (no ``..``, not absolute)."""
+    sha256: str = Field(pattern=_SHA256)
     input_name: str = "obs"
     output_name: str = "actions"
     opset: int | None = None
+
+    @field_validator("file")
+    @classmethod
+    def _inside_bundle(cls, value: str) -> str:
+        problem = _bundle_path_problem(value)
+        if problem is not None:
+            raise ValueError(problem)
+        return value
 
 
 class RunSource(_Model):
@@ -261,6 +355,9 @@ class Manifest(_Model):
     """The deploy manifest (``manifest.json``)."""
 
     format_version: int = FORMAT_VERSION
+    digest: str | None = Field(default=None, pattern=_SHA256)
+    """sha256 of the manifest's canonical content (:meth:`content_digest`), which includes the policy files'
+    sha256 (format 2; ``None`` in format 1)."""
     bfc_version: str
     created_at: str
     spec_hash: str
@@ -284,74 +381,152 @@ class Manifest(_Model):
     policy: dict[str, PolicyFile]
     """Exported files by format (``torchscript``, ``onnx``)."""
 
+    @field_validator("format_version")
+    @classmethod
+    def _known_format(cls, value: int) -> int:
+        if value not in FORMAT_VERSIONS:
+            raise ValueError(f"format {value} is not one this bfc reads ({', '.join(map(str, FORMAT_VERSIONS))})")
+        return value
+
     @model_validator(mode="after")
     def _check(self) -> Manifest:
-        n = len(self.joints)
-        for name, values in (
-            ("motor_index", self.motor_index),
-            ("action.scale", self.action.scale),
-            ("action.default_pose", self.action.default_pose),
-            ("gains.kp", self.gains.kp),
-            ("gains.kd", self.gains.kd),
-            ("gains.torque_limit", self.gains.torque_limit),
-        ):
-            if len(values) != n:
-                raise ValueError(f"{name} has {len(values)} entries, joints has {n}")
-        if sorted(self.motor_index) != list(range(len(self.motor_order))) or len(self.motor_order) != n:
-            raise ValueError(f"motor_index {self.motor_index} is not a permutation of the {n} SDK motors")
-        for j, m in enumerate(self.motor_index):
-            if self.motor_order[m] != self.joints[j]:
-                raise ValueError(
-                    f"motor_index maps joint {self.joints[j]!r} to SDK motor {m} ({self.motor_order[m]!r})"
-                )
-        for g in self.obs.groups:
-            if g.source in {"joint_pos", "joint_vel", "last_action"} and g.size != n:
-                raise ValueError(f"obs group {g.source!r} has {g.size} entries, the robot has {n} joints")
+        # layout first: the value checks index arrays by joint and would misreport a length mismatch
+        problems = _layout_problems(self)
+        if not problems:
+            problems = _gain_problems(self) + _bound_problems(self) + _control_problems(self)
+        if problems:
+            raise ManifestProblems(problems)
         return self
 
     # -- files ------------------------------------------------------------------------------------------------
     @classmethod
     def load(cls, path: str | Path) -> Manifest:
-        """Read ``manifest.json`` (or the one in a bundle directory).
+        """Read and validate ``manifest.json`` (or the one in a bundle directory).
+
+        Checks, in order: JSON, ``format_version``, every field (see the module docstring), the ``digest``, that
+        the policy files resolve inside the bundle directory, that every barrier kernel resolves without importing
+        code, and that the bounds lie inside the robot's hard limits (:mod:`bfc.deploy.limits`). The policy files'
+        own sha256 are checked by :meth:`verify_files` (the loader of each file checks its own).
 
         Raises:
-            BfcError: Missing, unreadable or invalid manifest.
+            BfcError: Missing, unreadable, invalid or edited manifest, naming the file and the field.
         """
         path = Path(path)
         if path.is_dir():
             path = path / MANIFEST_NAME
         try:
-            return cls.model_validate_json(path.read_text(encoding="utf-8"))
+            text = path.read_text(encoding="utf-8")
         except OSError as e:
             raise BfcError(
                 f"cannot read the deploy manifest ({e.strerror})", file=path, fix="export the run with `bfc export RUN`"
             ) from e
+        _check_format_version(text, path)
+        try:
+            manifest = cls.model_validate_json(text)
         except ValidationError as e:
-            raise BfcError(
-                f"invalid deploy manifest: {e.errors()[0]['msg']} at {'.'.join(map(str, e.errors()[0]['loc']))}",
-                file=path,
-                fix="re-export the run with `bfc export RUN` instead of editing the manifest",
-            ) from e
+            raise _invalid(e, path) from e
+        manifest.check_digest(path)
+        manifest.check_paths(path.parent, source=path)
+        manifest.barrier.resolve_kernels(source=path)
+        from bfc.deploy.limits import check_bundle_limits, hard_limits
+
+        check_bundle_limits(manifest, hard_limits(manifest.robot, manifest.joints), source=path)
+        return manifest
+
+    def revalidate(self, source: str | Path | None = None) -> None:
+        """Run the field checks again (a manifest built in code, or changed with ``model_copy``, skipped them).
+
+        Raises:
+            BfcError: The same refusals as :meth:`load`, naming ``source`` when given.
+        """
+        try:
+            type(self).model_validate(self.model_dump())
+        except ValidationError as e:
+            raise _invalid(e, source) from e
 
     def to_json(self) -> str:
         """The manifest as indented JSON."""
         return json.dumps(self.model_dump(mode="json"), indent=2) + "\n"
 
-    def verify_file(self, bundle: str | Path, fmt: str) -> Path:
-        """Check one policy file's sha256 and return its path.
+    def content_digest(self) -> str:
+        """sha256 of the canonical JSON of every field but ``digest`` (sorted keys, no spaces).
+
+        The policy entries carry each file's sha256, so this one digest covers the manifest and the policy files.
+        """
+        return manifest_digest(self.model_dump(mode="json"))
+
+    def with_digest(self) -> Manifest:
+        """This manifest at the current format with its ``digest`` set (what the exporter writes)."""
+        current = self.model_copy(update={"format_version": FORMAT_VERSION, "digest": None})
+        return current.model_copy(update={"digest": current.content_digest()})
+
+    def check_digest(self, source: str | Path | None = None) -> None:
+        """Refuse a manifest whose content no longer matches its ``digest``, or that has none.
+
+        Args:
+            source: The manifest file, for the message.
 
         Raises:
-            BfcError: The file is missing or its content changed since export.
+            BfcError: The manifest changed after export.
+        """
+        if self.digest is None:
+            raise BfcError(
+                f"{MANIFEST_NAME} has no digest; a format {self.format_version} manifest carries one",
+                file=source,
+                field="digest",
+                fix=_FIX,
+            )
+        actual = self.content_digest()
+        if actual != self.digest:
+            raise BfcError(
+                f"{MANIFEST_NAME} changed after export (its content hashes to sha256 {actual[:16]}, its digest is "
+                f"{self.digest[:16]})",
+                file=source,
+                field="digest",
+                fix=_FIX,
+            )
+
+    def policy_path(self, bundle: str | Path, fmt: str, source: str | Path | None = None) -> Path:
+        """The path of one policy file, checked to resolve inside ``bundle`` (links included).
+
+        Raises:
+            BfcError: The file resolves outside the bundle directory.
+        """
+        bundle = Path(bundle)
+        entry = self.policy[fmt]
+        path = bundle / entry.file
+        root, resolved = bundle.resolve(), path.resolve()
+        if not resolved.is_relative_to(root):
+            raise BfcError(
+                f"the {fmt} policy file {entry.file!r} resolves to {resolved}, outside the bundle directory {root}",
+                file=source or bundle / MANIFEST_NAME,
+                field=f"policy.{fmt}.file",
+                fix="keep the policy files inside the bundle directory (re-export the run with `bfc export RUN`)",
+            )
+        return path
+
+    def check_paths(self, bundle: str | Path, source: str | Path | None = None) -> None:
+        """Check that every policy file resolves inside ``bundle`` (see :meth:`policy_path`)."""
+        for fmt in self.policy:
+            self.policy_path(bundle, fmt, source)
+
+    def verify_file(self, bundle: str | Path, fmt: str) -> Path:
+        """Check one policy file's place and sha256 and return its path.
+
+        Raises:
+            BfcError: The file is outside the bundle, missing, or its content changed since export.
         """
         entry = self.policy[fmt]
-        path = Path(bundle) / entry.file
+        path = self.policy_path(bundle, fmt)
         if not path.is_file():
             raise BfcError(f"the bundle's {fmt} policy is missing", file=path, fix="re-export the run")
         digest = sha256_file(path)
         if digest != entry.sha256:
             raise BfcError(
-                f"the {fmt} policy's sha256 is {digest[:12]}..., the manifest says {entry.sha256[:12]}...",
+                f"{entry.file} changed after export (the {fmt} policy's sha256 is {digest[:16]}, the manifest says "
+                f"{entry.sha256[:16]})",
                 file=path,
+                field=f"policy.{fmt}.sha256",
                 fix="the file changed after export; re-export the run with `bfc export RUN`",
             )
         return path
@@ -446,6 +621,17 @@ class ManifestMismatch(BfcError):
         )  # fmt: skip
 
 
+def manifest_digest(body: dict) -> str:
+    """sha256 of a manifest's JSON fields, ``digest`` left out: canonical JSON (sorted keys, no spaces).
+
+    Args:
+        body: The manifest as JSON data (``Manifest.model_dump(mode="json")``, or ``manifest.json`` as parsed).
+    """
+    fields = {k: v for k, v in body.items() if k != "digest"}
+    text = json.dumps(fields, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def sha256_file(path: str | Path) -> str:
     """Hex sha256 of a file's bytes."""
     digest = hashlib.sha256()
@@ -453,3 +639,116 @@ def sha256_file(path: str | Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             digest.update(chunk)
     return digest.hexdigest()
+
+
+def _check_format_version(text: str, path: Path) -> None:
+    """Refuse an unknown ``format_version`` before field validation (a newer format may have other fields).
+
+    Raises:
+        BfcError: Not JSON, not an object, or a format this bfc does not read.
+    """
+    try:
+        raw = json.loads(text)
+    except ValueError as e:
+        raise BfcError(f"the deploy manifest is not valid JSON ({e})", file=path, fix=_FIX) from e
+    if not isinstance(raw, dict):
+        raise BfcError("the deploy manifest is not a JSON object", file=path, fix=_FIX)
+    version = raw.get("format_version", 1)
+    if version not in FORMAT_VERSIONS or isinstance(version, bool):
+        raise BfcError(
+            f"format_version {version!r} is not one this bfc reads ({', '.join(map(str, FORMAT_VERSIONS))})",
+            file=path,
+            field="format_version",
+            fix="deploy it with the bfc version that exported it, or re-export the run with this bfc",
+        )
+
+
+def _invalid(error: ValidationError, source: str | Path | None) -> BfcError:
+    """One :class:`BfcError` listing every problem of a failed validation; its field is the first problem's."""
+    problems: list[tuple[str, str]] = []
+    for item in error.errors(include_url=False):
+        cause = item.get("ctx", {}).get("error")
+        if isinstance(cause, ManifestProblems):
+            problems.extend(cause.problems)
+            continue
+        message = str(item["msg"]).removeprefix("Value error, ")
+        if item["type"] == "finite_number":
+            message = f"{item.get('input')!r} is not a finite number"
+        problems.append((".".join(map(str, item["loc"])) or "(manifest)", message))
+    text = "; ".join(f"{f}: {m}" for f, m in problems)
+    return BfcError(f"invalid deploy manifest: {text}", file=source, field=problems[0][0], fix=_FIX)
+
+
+def _layout_problems(m: Manifest) -> list[tuple[str, str]]:
+    """Lengths, the motor remap and the group sizes agree with the joint list."""
+    n = len(m.joints)
+    problems = []
+    for name, values in (
+        ("motor_index", m.motor_index),
+        ("action.scale", m.action.scale),
+        ("action.default_pose", m.action.default_pose),
+        ("gains.kp", m.gains.kp),
+        ("gains.kd", m.gains.kd),
+        ("gains.torque_limit", m.gains.torque_limit),
+    ):
+        if len(values) != n:
+            problems.append((name, f"has {len(values)} entries, joints has {n}"))
+    if sorted(m.motor_index) != list(range(len(m.motor_order))) or len(m.motor_order) != n:
+        problems.append(("motor_index", f"{m.motor_index} is not a permutation of the {n} SDK motors"))
+    else:
+        for j, motor in enumerate(m.motor_index):
+            if m.motor_order[motor] != m.joints[j]:
+                problems.append(
+                    ("motor_index", f"maps joint {m.joints[j]!r} to SDK motor {motor} ({m.motor_order[motor]!r})")
+                )
+    for g in m.obs.groups:
+        if g.source in {"joint_pos", "joint_vel", "last_action"} and g.size != n:
+            problems.append(("obs.groups", f"group {g.source!r} has {g.size} entries, the robot has {n} joints"))
+    return problems
+
+
+def _gain_problems(m: Manifest) -> list[tuple[str, str]]:
+    """Kp, Kd inside the SDK's range (refused, never clipped); positive torque limits."""
+    problems = []
+    for name, values, top, unit in (("kp", m.gains.kp, KP_MAX, "N m/rad"), ("kd", m.gains.kd, KD_MAX, "N m s/rad")):
+        for j, v in enumerate(values):
+            if not 0.0 <= v <= top:
+                problems.append(
+                    (f"gains.{name}.{j}", f"{v:g} for {m.joints[j]} is outside the SDK's range [0, {top:g}] {unit}")
+                )
+    for j, v in enumerate(m.gains.torque_limit):
+        if not v > 0.0:
+            problems.append((f"gains.torque_limit.{j}", f"{v:g} for {m.joints[j]} is not positive"))
+    return problems
+
+
+def _bound_problems(m: Manifest) -> list[tuple[str, str]]:
+    """Every barrier entry has lower < upper; the default pose lies strictly inside each joint's bounds."""
+    problems = []
+    for i, term in enumerate(m.barrier.terms):
+        for k, e in enumerate(term.entries):
+            if not e.lower < e.upper:
+                problems.append(
+                    (f"barrier.terms.{i}.entries.{k}", f"{e.name}: lower {e.lower:g} is not below upper {e.upper:g}")
+                )
+    if problems:
+        return problems  # the joint bounds below would be empty intervals
+    lower, upper = m.barrier.joint_bounds(m.joints)
+    for j, pose in enumerate(m.action.default_pose):
+        if not lower[j] < pose < upper[j]:
+            problems.append(
+                (
+                    f"action.default_pose.{j}",
+                    f"{pose:g} for {m.joints[j]} is not strictly inside its barrier bounds "
+                    f"[{lower[j]:g}, {upper[j]:g}]",
+                )
+            )
+    return problems
+
+
+def _control_problems(m: Manifest) -> list[tuple[str, str]]:
+    """``dt == 1 / rate_hz`` to :data:`DT_RTOL`."""
+    c = m.control
+    if not math.isclose(c.dt, 1.0 / c.rate_hz, rel_tol=DT_RTOL, abs_tol=0.0):
+        return [("control.dt", f"{c.dt:g} s is not 1 / rate_hz = {1.0 / c.rate_hz:g} s (rate_hz {c.rate_hz:g})")]
+    return []

@@ -1,9 +1,12 @@
 """Runtime safety that does not depend on the policy behaving, built on the run's own compiled barrier.
 
 The :class:`SafetyMonitor` rebuilds the barrier from the manifest (the same kernel, bounds, delta and gamma the
-policy was shaped with) and, every control period:
+policy was shaped with; a kernel that would import code is refused) and reads the robot's hard joint limits
+(``robots/go1/sdk_limits.yaml``, :mod:`bfc.deploy.limits`): a bundle whose bounds are wider is refused, and the
+bounds it enforces are the intersection of the two (a joint no barrier term constrains keeps the table's limits).
+Every control period it:
 
-- **clips joint targets** into the barrier bounds shrunk by ``clip_margin`` before they are sent (during the
+- **clips joint targets** into those bounds shrunk by ``clip_margin`` before they are sent (during the
   start-up ramp the bounds are widened to include the starting pose, so the ramp never jumps);
 - **evaluates h** on the measured observation and counts a warning when a term's ``h`` drops below ``h_warn``;
 - **trips** (latched; the loop then sends nothing but damping) when
@@ -11,15 +14,22 @@ policy was shaped with) and, every control period:
   ==================== ====================================================================================
   reason               rule
   ==================== ====================================================================================
-  ``nonfinite_state``  a measured q, qd, tau, quaternion or gyro entry is NaN or inf
-  ``stale_state``      the state's timestamp has not advanced for more than ``max_stale_periods`` periods
+  ``nonfinite_state``  a measured q, qd, tau, quaternion, gyro, timestamp or backend extra (``tick``, the sim's
+                       ground truth) is NaN or inf
+  ``stale_state``      the state's timestamp (the robot's own ``tick`` on a Go1) has not advanced for more than
+                       ``max_stale_periods`` periods: a silent robot and frozen sensors alike
+  ``bad_quaternion``   the IMU quaternion's norm differs from 1 by more than ``quat_norm_tolerance`` (a zero
+                       quaternion would read as level and hide any tilt)
   ``tilt``             ``|roll|`` or ``|pitch|`` from the IMU quaternion exceeds ``tilt_limit`` (1.6 rad, as
                        walk-these-ways)
   ``joint_limit``      a joint is outside its barrier bounds by more than ``trip_margin`` (at start-up, a joint
                        already outside may not move further out than it started, plus the margin)
   ``power``            estimated power ``sum_j |tau_j qd_j|`` exceeds ``power_limit_w``
   ``nonfinite_action`` the policy output contains NaN or inf (checked before it is used)
-  ``interrupted``      Ctrl-C (KeyboardInterrupt) during the loop
+  ``watchdog``         the backend's command watchdog fired: the loop did not refresh the position command within
+                       ``watchdog_periods`` periods (a stalled policy); the backend was already damping
+  ``interrupted``      Ctrl-C (KeyboardInterrupt, SIGINT) during the loop
+  ``signal``           SIGTERM or SIGHUP (a ``kill``, a closed ssh session) during the loop
   ``error``            an exception in the backend or the policy
   ==================== ====================================================================================
 
@@ -35,8 +45,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bfc.deploy.backends.base import RobotState
+from bfc.deploy.limits import HardLimits, check_bundle_limits, hard_limits
 from bfc.deploy.manifest import Manifest
 from bfc.deploy.observation import roll_pitch
+from bfc.errors import BfcError
 
 __all__ = ["SafetyConfig", "SafetyMonitor", "Trip", "TripReason"]
 
@@ -50,7 +62,10 @@ class TripReason(enum.StrEnum):
     JOINT_LIMIT = "joint_limit"
     POWER = "power"
     NONFINITE_ACTION = "nonfinite_action"
+    BAD_QUATERNION = "bad_quaternion"
+    WATCHDOG = "watchdog"
     INTERRUPTED = "interrupted"
+    SIGNAL = "signal"
     ERROR = "error"
 
 
@@ -79,10 +94,22 @@ class SafetyConfig:
     """Trip when ``|roll|`` or ``|pitch|`` exceeds this (rad)."""
     max_stale_periods: int = 5
     """Trip when the state timestamp has not advanced for more than this many consecutive periods."""
+    quat_norm_tolerance: float = 0.1
+    """Trip when ``| |quat| - 1 |`` exceeds this (an IMU reports unit quaternions; 0.1 leaves room for noise)."""
+    watchdog_periods: int = 5
+    """The backend damps when the loop has not refreshed the position command for this many control periods."""
     power_limit_w: float = 1500.0
     """Trip when ``sum_j |tau_j qd_j|`` exceeds this (W)."""
     h_warn: float = 0.0
     """Warn when a barrier term's ``h`` falls below this."""
+
+    def __post_init__(self) -> None:
+        if self.watchdog_periods < 1 or self.max_stale_periods < 0 or not self.quat_norm_tolerance > 0:
+            raise BfcError(
+                f"safety limits out of range: watchdog_periods {self.watchdog_periods} (at least 1), max_stale_periods "
+                f"{self.max_stale_periods} (at least 0), quat_norm_tolerance {self.quat_norm_tolerance} (positive)",
+                fix="pass sensible SafetyConfig values",
+            )
 
 
 @dataclass
@@ -92,17 +119,27 @@ class SafetyMonitor:
     Args:
         manifest: The bundle's manifest (barrier, joint order).
         config: Limits.
+        hard: The robot's hard joint limits (default: its table, :func:`bfc.deploy.limits.hard_limits`).
+
+    Raises:
+        BfcError: A kernel that cannot be resolved, or bounds wider than the robot's hard limits.
     """
 
     manifest: Manifest
     config: SafetyConfig = field(default_factory=SafetyConfig)
+    hard: HardLimits | None = None
 
     def __post_init__(self) -> None:
         self.barrier = self.manifest.barrier.compile(check_nan=False)
         """The run's compiled barrier, rebuilt from the manifest."""
         self.joints = tuple(self.manifest.joints)
-        self.lower, self.upper = self.manifest.barrier.joint_bounds(self.joints)
-        """Per-joint bounds (rad), policy joint order; ``+-inf`` where no term constrains a joint. ``[12]``."""
+        if self.hard is None:
+            self.hard = hard_limits(self.manifest.robot, self.joints)
+        check_bundle_limits(self.manifest, self.hard)
+        lower, upper = self.manifest.barrier.joint_bounds(self.joints)
+        self.lower = np.maximum(lower, self.hard.lower)
+        """Per-joint bounds (rad), policy joint order: the barrier's, within the robot's hard limits. ``[12]``."""
+        self.upper = np.minimum(upper, self.hard.upper)
         self.tripped: Trip | None = None
         self.warnings = 0
         """Periods with a barrier term's ``h`` below ``h_warn``."""
@@ -142,14 +179,9 @@ class SafetyMonitor:
         if self.tripped is not None:
             return self.tripped
         cfg = self.config
-        arrays = {"q": state.q, "qd": state.qd, "tau_est": state.tau_est, "quat": state.quat, "gyro": state.gyro}
-        for name, value in arrays.items():
-            bad = ~np.isfinite(np.asarray(value, dtype=np.float64))
-            if bad.any():
-                where = self._names(name, np.flatnonzero(bad))
-                return self.trip(TripReason.NONFINITE_STATE, f"non-finite {name} in {where}", step)
-        if not math.isfinite(state.timestamp):
-            return self.trip(TripReason.NONFINITE_STATE, "non-finite state timestamp", step)
+        bad = self._nonfinite(state)
+        if bad is not None:
+            return self.trip(TripReason.NONFINITE_STATE, bad, step)
 
         if self._last_timestamp is not None and state.timestamp <= self._last_timestamp:
             self._stale += 1
@@ -164,7 +196,16 @@ class SafetyMonitor:
             self._stale = 0
             self._last_timestamp = state.timestamp
 
-        roll, pitch = roll_pitch(np.asarray(state.quat, dtype=np.float64) / np.linalg.norm(state.quat))
+        quat = np.asarray(state.quat, dtype=np.float64)
+        norm = float(np.linalg.norm(quat))
+        if abs(norm - 1.0) > cfg.quat_norm_tolerance:  # before tilt: roll/pitch of a zero quaternion are NaN
+            return self.trip(
+                TripReason.BAD_QUATERNION,
+                f"IMU quaternion {np.round(quat, 4).tolist()} has norm {norm:.4f}, not 1 "
+                f"(tolerance {cfg.quat_norm_tolerance})",
+                step,
+            )
+        roll, pitch = roll_pitch(quat / norm)
         self.last_roll_pitch = (roll, pitch)
         if abs(roll) > cfg.tilt_limit or abs(pitch) > cfg.tilt_limit:
             return self.trip(
@@ -199,6 +240,20 @@ class SafetyMonitor:
             self.warnings += 1
             if self.first_warning is None:
                 self.first_warning = f"step {step}: barrier h below {cfg.h_warn} in {low} (h = {self.last_h:.3f})"
+        return None
+
+    def _nonfinite(self, state: RobotState) -> str | None:
+        """What in ``state`` is NaN or inf (``None``: all finite), arrays, timestamp and extras alike."""
+        arrays = {"q": state.q, "qd": state.qd, "tau_est": state.tau_est, "quat": state.quat, "gyro": state.gyro}
+        for name, value in arrays.items():
+            bad = ~np.isfinite(np.asarray(value, dtype=np.float64))
+            if bad.any():
+                return f"non-finite {name} in {self._names(name, np.flatnonzero(bad))}"
+        if not math.isfinite(state.timestamp):
+            return "non-finite state timestamp"
+        extra = [key for key, value in state.extra.items() if not math.isfinite(float(value))]
+        if extra:
+            return f"non-finite backend reading {', '.join(extra)}"
         return None
 
     def check_action(self, action: np.ndarray, step: int) -> Trip | None:

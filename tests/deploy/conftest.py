@@ -8,9 +8,11 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 
+# The URDF intersected with the SDK's table, as specs/go1/*.yaml do: deploy refuses a bundle whose bounds are
+# wider than the robot's hard limits (the URDF's thigh range [-1.047, 4.189] is wider than the SDK's).
 TINY_SPEC = f"""
 env: {{id: bfc/Go1-Velocity}}
-robot: {REPO / "robots" / "go1" / "go1.urdf"}
+robot: [{REPO / "robots" / "go1" / "go1.urdf"}, {REPO / "robots" / "go1" / "sdk_limits.yaml"}]
 barriers:
   - name: joint_angles
     type: exponential

@@ -1,10 +1,18 @@
-"""Test helpers for the deploy tests: policy stubs, a recording backend wrapper, assertions."""
+"""Test helpers for the deploy tests: policy stubs, a recording backend wrapper, bundle edits, assertions."""
 
 from __future__ import annotations
 
+import json
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
 import numpy as np
 
-from bfc.deploy.backends.base import Command
+from bfc.deploy.backends.base import Command, CommandWatchdog
+from bfc.deploy.manifest import manifest_digest
 
 
 class ConstantPolicy:
@@ -24,6 +32,27 @@ class ConstantPolicy:
         return self.value.copy()
 
 
+class SlowPolicy(ConstantPolicy):
+    """Zero actions, but call ``stall_at`` (0 is the pre-flight probe) sleeps ``stall_s`` first (a stalled policy).
+
+    ``on_stall(start)`` is called with ``True`` before the sleep and ``False`` after it (to look at the robot
+    side while the loop is stuck).
+    """
+
+    def __init__(self, stall_at: int, stall_s: float, on_stall: Callable[[bool], None] | None = None) -> None:
+        super().__init__()
+        self.stall_at, self.stall_s, self.on_stall = stall_at, stall_s, on_stall
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        if self.calls == self.stall_at:
+            if self.on_stall:
+                self.on_stall(True)
+            time.sleep(self.stall_s)
+            if self.on_stall:
+                self.on_stall(False)
+        return super().__call__(obs)
+
+
 class Recording:
     """Wraps a backend and records every call, like the replay backend does."""
 
@@ -33,6 +62,10 @@ class Recording:
         self.runs_itself = backend.runs_itself
         self.events: list[str] = []
         self.commands: list[Command] = []
+
+    @property
+    def watchdog(self) -> CommandWatchdog:
+        return self.inner.watchdog
 
     def start(self) -> None:
         self.events.append("start")
@@ -66,3 +99,20 @@ def assert_only_damping_after_trip(events: list[str]) -> None:
     tail = events[first:]
     assert tail[-1] == "stop", tail[-5:]
     assert set(tail[:-1]) == {"damp"}, f"non-damping command after the trip: {tail}"
+
+
+def edit_bundle(
+    bundle: Path, dest: Path, change: Callable[[dict[str, Any], Path], None], redigest: bool = True
+) -> Path:
+    """A copy of ``bundle`` at ``dest`` whose manifest.json went through ``change(data, dest)``.
+
+    With ``redigest`` the digest is recomputed, so the refusal tested is the field check, not the digest's.
+    """
+    shutil.copytree(bundle, dest, ignore=shutil.ignore_patterns("logs"))
+    path = dest / "manifest.json"
+    data = json.loads(path.read_text())
+    change(data, dest)
+    if redigest and "digest" in data:
+        data["digest"] = manifest_digest(data)
+    path.write_text(json.dumps(data, indent=2))
+    return dest

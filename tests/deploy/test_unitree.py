@@ -24,7 +24,7 @@ from bfc.deploy.manifest import Manifest, ManifestMismatch
 from bfc.deploy.safety import TripReason
 from bfc.envs.go1.model import DEFAULT_POSE
 from bfc.errors import BfcError
-from tests.deploy.helpers import ConstantPolicy
+from tests.deploy.helpers import ConstantPolicy, SlowPolicy
 
 sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
 LOOPBACK = "127.0.0.1"
@@ -207,3 +207,69 @@ def test_manifest_mismatch_opens_no_socket(manifest: Manifest) -> None:
         assert backend.udp is None and fake.received() == []  # nothing was sent, not even a passive command
     finally:
         fake.stop()
+
+
+# -- trust: the watchdog in the exchange thread, staleness by the robot's tick, the IMU quaternion -------------------
+def _fake_run(manifest: Manifest, fake: FakeGo1, policy=None, **kw):  # noqa: ANN001, ANN202
+    """One real-time loop against ``fake`` over the SDK's UDP; returns the result and every command received."""
+    fake.start()
+    try:
+        backend = UnitreeBackend(manifest, confirmed=True, local_port=0, target_ip=LOOPBACK, target_port=fake.port)
+        kw = {"duration_s": 2.0, "ramp_s": 0.1, "damp_s": 0.1, "realtime": True} | kw
+        result = ControlLoop(manifest, policy or ConstantPolicy(), backend, **kw).run()
+        commands = fake.wait_idle()
+    finally:
+        fake.stop()
+    return result, commands, backend
+
+
+def test_loopback_watchdog_damps_a_stalled_policy(manifest: Manifest) -> None:
+    """A 0.8 s policy stall: the exchange thread damps after 5 periods instead of resending the target 400 times."""
+    fake = FakeGo1(q0=manifest.array("default_pose"))
+    marks: dict[bool, int] = {}
+    policy = SlowPolicy(
+        stall_at=3, stall_s=0.8, on_stall=lambda starting: marks.setdefault(starting, len(fake.commands))
+    )
+    result, commands, _ = _fake_run(manifest, fake, policy)
+    assert result.trip is not None and result.trip.reason is TripReason.WATCHDOG, result.trip
+    during = commands[marks[True] : marks[False]]  # what the robot got while the loop was stuck
+    held = sum(1 for motors in during if motors[0].kp > 0)
+    # the target is held for the 0.1 s watchdog time of the 0.8 s (~50 packets at 500 Hz, not ~400), then damping
+    assert held < 100 and held < 0.5 * len(during), (len(during), held)
+    assert _kinds(during)[-1] == "damp"
+    assert _kinds(commands) == ["passive", "pos", "damp"]  # nothing but damping after the trip
+
+
+def test_loopback_frozen_sensors_are_stale_by_tick(manifest: Manifest) -> None:
+    """Packets keep arriving with the same tick (frozen sensors): stale, although their arrival time advances."""
+    fake = FakeGo1(q0=manifest.array("default_pose"), freeze_after=100)
+    result, commands, _ = _fake_run(manifest, fake)
+    assert result.trip is not None and result.trip.reason is TripReason.STALE_STATE, result.trip
+    assert fake.frozen_replies > 10  # states kept coming after the freeze (about 50 at 500 Hz before the trip)
+    assert _kinds(commands)[-1] == "damp" and _kinds(commands).count("damp") == 1
+    ticks = {row["gt_tick"] for row in result.rows[-10:]}
+    assert len(ticks) == 1  # the same tick, logged
+
+
+@pytest.mark.parametrize(
+    ("quat", "reason"),
+    [((0.0, 0.0, 0.0, 0.0), TripReason.BAD_QUATERNION), ((np.nan, 0.0, 0.0, 1.0), TripReason.NONFINITE_STATE)],
+    ids=["zero", "nan"],
+)
+def test_loopback_bad_imu_quaternion_trips_before_any_motion(manifest: Manifest, quat, reason) -> None:  # noqa: ANN001
+    fake = FakeGo1(q0=manifest.array("default_pose"), quat=quat)
+    result, commands, _ = _fake_run(manifest, fake, duration_s=0.5)
+    assert result.trip is not None and result.trip.reason is reason and result.trip.step == 0, result.trip
+    assert _kinds(commands) == ["passive", "damp"]  # never a position command
+
+
+def test_tick_clock_unwraps_and_never_goes_back() -> None:
+    from bfc.deploy.backends.unitree import TickClock
+
+    clock = TickClock()
+    assert clock.seconds(4_294_000_000) == pytest.approx(4294.0)
+    assert clock.seconds(1_000) == pytest.approx(4294.967296 + 0.001)  # wrapped past 2^32 us
+    assert clock.seconds(500) == pytest.approx(4294.968296)  # a step back: unchanged (stale), not new
+    state = sdk.LowState()
+    state.tick = 20_000
+    assert unpack_state(state, tuple(range(12)), clock.seconds(state.tick)).extra["tick"] == 20_000.0

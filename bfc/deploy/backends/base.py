@@ -4,16 +4,34 @@ A backend is constructed from a bundle's :class:`~bfc.deploy.manifest.Manifest` 
 joint order and its own motor order with ``manifest.motor_index`` (policy joint ``j`` is motor
 ``motor_index[j]``). Its :attr:`Backend.robot` describes the robot in the robot's own motor order, which the
 loop checks against the manifest before :meth:`Backend.start` (nothing is sent before that check).
+
+Every backend also carries a :class:`CommandWatchdog` (``backend.watchdog``): the place that hands commands to
+the motors (the Unitree exchange thread at 500 Hz, the sim's physics thread in real time, ``send`` itself in
+a real-time replay) switches to damping when the control loop has not refreshed its position command within
+``watchdog.timeout_s``, and refuses position commands afterwards; the loop reads the latched trip and shuts down.
+The loop arms it only in real time: in lock-step the world waits for the loop.
 """
 
 from __future__ import annotations
 
+import threading
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Backend", "Command", "RobotDescription", "RobotState", "go1_description", "remap_from", "remap_to"]
+__all__ = [
+    "Backend",
+    "Command",
+    "CommandWatchdog",
+    "RobotDescription",
+    "RobotState",
+    "go1_description",
+    "remap_from",
+    "remap_to",
+]
 
 
 @dataclass(frozen=True)
@@ -73,6 +91,77 @@ class Command:
     """Damping per joint. Shape: ``[12]``."""
 
 
+class CommandWatchdog:
+    """Latches a trip when position commands stop being refreshed; thread-safe.
+
+    The backend calls :meth:`refresh` for every position command it accepts and :meth:`poll` wherever it hands
+    a command to the motors. Once tripped it stays tripped: :meth:`refresh` then refuses the command (returns
+    ``False``) and the backend keeps damping. Unarmed until the first :meth:`refresh` (the passive phase before
+    the first command, and damping, have nothing to hold stale).
+
+    Args:
+        timeout_s: Largest age of a position command (s); ``None`` disables the watchdog. The control loop sets
+            it to ``SafetyConfig.watchdog_periods`` control periods before it starts the backend when it runs in
+            real time, and to ``None`` in lock-step (the world waits for the loop there).
+        clock: Monotonic clock (s).
+
+    Example:
+        >>> now = [0.0]
+        >>> wd = CommandWatchdog(0.1, clock=lambda: now[0])
+        >>> wd.refresh(), wd.poll()
+        (True, False)
+        >>> now[0] = 0.25
+        >>> wd.poll(), wd.refresh()
+        (True, False)
+        >>> wd.message
+        'no new position command for 0.250 s (limit 0.100 s); switched to damping'
+    """
+
+    def __init__(self, timeout_s: float | None = None, clock: Callable[[], float] = time.monotonic) -> None:
+        self.timeout_s = timeout_s
+        self.clock = clock
+        self.message: str | None = None
+        """Why it tripped (``None``: not tripped)."""
+        self._last: float | None = None
+        self._lock = threading.Lock()
+
+    @property
+    def tripped(self) -> bool:
+        """Whether the watchdog has tripped (latched)."""
+        return self.message is not None
+
+    def refresh(self) -> bool:
+        """A new position command: restart the timer. Returns ``False`` (refuse the command) once tripped."""
+        with self._lock:
+            if self._expired_locked():
+                return False
+            self._last = self.clock()
+            return True
+
+    def release(self) -> None:
+        """Stop watching (damping or stop: no position command is held)."""
+        with self._lock:
+            self._last = None
+
+    def poll(self) -> bool:
+        """Check the age of the held position command; returns whether the watchdog is (now) tripped."""
+        with self._lock:
+            return self._expired_locked()
+
+    def _expired_locked(self) -> bool:
+        if self.message is not None:
+            return True
+        if self.timeout_s is None or self._last is None:
+            return False
+        age = self.clock() - self._last
+        if age > self.timeout_s:
+            self.message = (
+                f"no new position command for {age:.3f} s (limit {self.timeout_s:.3f} s); switched to damping"
+            )
+            return True
+        return False
+
+
 @runtime_checkable
 class Backend(Protocol):
     """A robot, simulated, recorded or real."""
@@ -82,6 +171,8 @@ class Backend(Protocol):
     runs_itself: bool
     """Its world advances on its own clock (a real robot, a threaded simulator): the loop must run in real
     time. ``False``: the loop calls :meth:`advance` once per period."""
+    watchdog: CommandWatchdog
+    """Damps when position commands stop coming (see :class:`CommandWatchdog`)."""
 
     def start(self) -> None:
         """Connect / start the world; on return :meth:`read_state` has a state. Sends no motion command."""
@@ -92,7 +183,10 @@ class Backend(Protocol):
         ...
 
     def send(self, targets: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
-        """Hold joint targets with PD gains until the next command. Each argument ``[12]``, policy order."""
+        """Hold joint targets with PD gains until the next command. Each argument ``[12]``, policy order.
+
+        Ignored (the robot stays in damping) once :attr:`watchdog` has tripped.
+        """
         ...
 
     def damp(self) -> None:

@@ -1,9 +1,13 @@
 """A backend that feeds recorded states and records every command: the control loop without physics.
 
 Each :meth:`ReplayBackend.read_state` returns the next recorded state (the last one repeats once the recording
-is exhausted, with its timestamp unchanged, which the watchdog sees as stale). Every call the loop makes is
+is exhausted, with its timestamp unchanged, which the safety monitor sees as stale). Every call the loop makes is
 recorded in :attr:`ReplayBackend.events` (``start``, ``send``, ``damp``, ``stop``) and every command in
 :attr:`ReplayBackend.commands`, so tests can check that nothing but damping followed a trip.
+
+There is no exchange thread: the command watchdog is judged in :meth:`ReplayBackend.send` (a position command
+that comes later than ``watchdog.timeout_s`` after the previous one is refused and recorded as ``damp``), and
+by the loop's own poll before each send. The loop arms it when it runs in real time (``realtime=True``).
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bfc.deploy.backends.base import Command, RobotDescription, RobotState, go1_description
+from bfc.deploy.backends.base import Command, CommandWatchdog, RobotDescription, RobotState, go1_description
 
 __all__ = ["ReplayBackend", "standing_states"]
 
@@ -43,6 +47,7 @@ class ReplayBackend:
         self.states = list(states)
         self.robot = robot or go1_description()
         self.on_read = on_read
+        self.watchdog = CommandWatchdog()
         self.reads = 0
         self.events: list[str] = []
         self.commands: list[Command] = []
@@ -80,12 +85,16 @@ class ReplayBackend:
         return self.states[min(i, len(self.states) - 1)]
 
     def send(self, targets: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
-        """Record a position command."""
+        """Record a position command (or, once the watchdog has tripped, the damping it falls back to)."""
+        if not self.watchdog.refresh():
+            self.damp()
+            return
         self.events.append("send")
         self.commands.append(Command("position", np.array(targets, dtype=np.float64), np.array(kp), np.array(kd)))
 
     def damp(self) -> None:
         """Record a damping command."""
+        self.watchdog.release()
         self.events.append("damp")
         self.commands.append(Command("damp", None, None, None))
 

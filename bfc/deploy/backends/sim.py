@@ -16,6 +16,11 @@ time, as with a robot); with ``realtime=False`` the loop calls :meth:`SimBackend
 physics steps in the caller's thread, as fast as the CPU allows.
 
 Ground truth (trunk position and world-frame velocity) is reported in ``RobotState.extra`` for the log.
+
+The command watchdog (:class:`~bfc.deploy.backends.base.CommandWatchdog`) is polled at every physics step, where
+the PD law applies the held command (in real time that is the physics thread, as the Unitree exchange thread on
+a robot), and in :meth:`SimBackend.send`; once it trips the motors are in damping and position commands are
+ignored. The loop arms it only in real time: in lock-step the physics waits for the loop.
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bfc.deploy.backends.base import RobotDescription, RobotState, remap_from, remap_to
+from bfc.deploy.backends.base import CommandWatchdog, RobotDescription, RobotState, remap_from, remap_to
 from bfc.deploy.manifest import Manifest
 
 __all__ = ["DAMPING_KD", "SimBackend", "SimNoise"]
@@ -107,6 +112,7 @@ class SimBackend:
         self.init_pose = init_pose
         self.rng = np.random.default_rng(seed)
         self.damping_kd = float(damping_kd)
+        self.watchdog = CommandWatchdog()
         self._mode = "off"  # off (zero torque) | position | damp
         self._target = np.zeros(m.nu)
         self._kp = np.zeros(m.nu)
@@ -175,6 +181,8 @@ class SimBackend:
         d = self.data
         q = d.qpos[self._qadr]
         qd = d.qvel[self._dadr]
+        if self._mode == "position" and self.watchdog.poll():
+            self._mode = "damp"  # the loop stopped refreshing the target: do not hold a stale one
         if self._mode == "position":
             tau = self._kp * (self._target - q) - self._kd * qd
         elif self._mode == "damp":
@@ -244,9 +252,12 @@ class SimBackend:
         )
 
     def send(self, targets: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
-        """PD to ``targets`` (policy order) from the next physics step on."""
+        """PD to ``targets`` (policy order) from the next physics step on (ignored once the watchdog tripped)."""
         idx = self.motor_index
         with self._lock:
+            if not self.watchdog.refresh():
+                self._mode = "damp"
+                return
             self._target = remap_to(np.asarray(targets, dtype=np.float64), idx)
             self._kp = remap_to(np.asarray(kp, dtype=np.float64), idx)
             self._kd = remap_to(np.asarray(kd, dtype=np.float64), idx)
@@ -255,6 +266,7 @@ class SimBackend:
     def damp(self) -> None:
         """Damping mode: ``tau = -damping_kd * qd``."""
         with self._lock:
+            self.watchdog.release()
             self._mode = "damp"
 
     def advance(self, dt: float) -> None:

@@ -1,8 +1,15 @@
 """The real Go1 through the Unitree legged SDK (``unitree-legged-sdk`` 3.8: ``robot_interface``), low level.
 
-A thread runs the SDK's UDP exchange at ``rate_hz`` (500 Hz): ``Recv()`` + ``GetRecv(LowState)`` (a new state is
-time-stamped with the monotonic clock when it arrives), then ``SetSend(LowCmd)`` + ``Send()`` of the latest
-command. The loop's :meth:`UnitreeBackend.send` / :meth:`UnitreeBackend.damp` only replace that command.
+A thread runs the SDK's UDP exchange at ``rate_hz`` (500 Hz): ``Recv()`` + ``GetRecv(LowState)``, then
+``SetSend(LowCmd)`` + ``Send()`` of the latest command. The loop's :meth:`UnitreeBackend.send` /
+:meth:`UnitreeBackend.damp` only replace that command.
+
+A state's timestamp is the robot's own clock, ``LowState.tick`` (microseconds, unwrapped past 2^32 by
+:class:`TickClock`), not its arrival time: frozen sensors that keep sending the same tick read as stale, exactly
+like a silent robot. The exchange thread also runs the command watchdog
+(:class:`~bfc.deploy.backends.base.CommandWatchdog`): when the loop has not refreshed the position command within
+``watchdog.timeout_s`` (a stalled policy), the thread switches the command to damping itself, instead of resending
+the last target at 500 Hz, and position commands are refused from then on.
 
 Packing (:func:`pack_position`, :func:`pack_damping`): policy joint ``j`` goes to ``LowCmd.motorCmd[motor_index[j]]``
 (the manifest's remap to the SDK order FR(0, 1, 2), FL(3, 4, 5), RR(6, 7, 8), RL(9, 10, 11)). A position command
@@ -29,13 +36,14 @@ from typing import Any
 
 import numpy as np
 
-from bfc.deploy.backends.base import RobotState, go1_description, remap_from
-from bfc.deploy.manifest import Manifest
+from bfc.deploy.backends.base import CommandWatchdog, RobotState, go1_description, remap_from
+from bfc.deploy.manifest import KD_MAX, KP_MAX, Manifest
 from bfc.errors import BfcError
 
 __all__ = [
     "DEFAULT_TARGET",
     "LOWLEVEL",
+    "TickClock",
     "UnitreeBackend",
     "pack_damping",
     "pack_position",
@@ -68,8 +76,8 @@ def pack_position(
     kd: np.ndarray,
     motor_index: tuple[int, ...] | np.ndarray,
     *,
-    kp_max: float = 100.0,
-    kd_max: float = 10.0,
+    kp_max: float = KP_MAX,
+    kd_max: float = KD_MAX,
     safety: Any = None,  # noqa: ANN401 - sdk.Safety
 ) -> Any:  # noqa: ANN401
     """Write position targets and gains into an SDK ``LowCmd``.
@@ -80,8 +88,9 @@ def pack_position(
         kp: Stiffness, policy order. Shape: ``[12]``.
         kd: Damping, policy order. Shape: ``[12]``.
         motor_index: SDK motor of each policy joint.
-        kp_max: ``Kp`` is clipped to ``[0, kp_max]``.
-        kd_max: ``Kd`` is clipped to ``[0, kd_max]``.
+        kp_max: ``Kp`` is clipped to ``[0, kp_max]`` (a last line of defence: the manifest refuses gains outside
+            ``[0, KP_MAX]``, so a valid bundle is never clipped here).
+        kd_max: ``Kd`` is clipped to ``[0, kd_max]`` (likewise ``[0, KD_MAX]``).
         safety: An ``sdk.Safety(LeggedType.Go1)``: its ``PositionLimit`` clips ``q`` to the SDK's joint limits.
 
     Raises:
@@ -134,6 +143,35 @@ def unpack_state(state: Any, motor_index: tuple[int, ...] | np.ndarray, timestam
     )
 
 
+class TickClock:
+    """``LowState.tick`` (u32 microseconds of the robot's motion controller) as seconds that never go back.
+
+    A wrap past 2^32 (every 71.6 minutes) is unwrapped; a small step back (a controller restart) keeps the last
+    time, so the safety monitor sees the state as stale instead of as new.
+
+    Example:
+        >>> clock = TickClock()
+        >>> [clock.seconds(t) for t in (1_000_000, 2_000_000, 1_500_000, 2**32 - 10, 5)]
+        [1.0, 2.0, 2.0, 4294.967286, 4294.967301]
+    """
+
+    def __init__(self) -> None:
+        self._raw: int | None = None
+        self._offset = 0
+        self._seconds = 0.0
+
+    def seconds(self, tick: int) -> float:
+        """The robot time (s) of one state's tick."""
+        tick = int(tick) & 0xFFFFFFFF
+        if self._raw is not None and tick < self._raw:
+            if self._raw - tick <= 1 << 31:
+                return self._seconds  # went back: not a new state
+            self._offset += 1 << 32  # wrapped
+        self._raw = tick
+        self._seconds = (tick + self._offset) * 1e-6
+        return self._seconds
+
+
 class UnitreeBackend:
     """The real Go1 over the SDK's low-level UDP.
 
@@ -166,8 +204,8 @@ class UnitreeBackend:
         target_port: int = DEFAULT_TARGET[1],
         rate_hz: float = 500.0,
         damping_kd: float = 1.0,
-        kp_max: float = 100.0,
-        kd_max: float = 10.0,
+        kp_max: float = KP_MAX,
+        kd_max: float = KD_MAX,
         position_limit: bool = True,
         start_timeout_s: float = 2.0,
     ) -> None:
@@ -186,8 +224,11 @@ class UnitreeBackend:
         self.kp_max, self.kd_max = float(kp_max), float(kd_max)
         self.position_limit = bool(position_limit)
         self.start_timeout_s = float(start_timeout_s)
+        self.watchdog = CommandWatchdog()
         self.udp: Any = None
         self._cmd: Any = None
+        self._ticks = TickClock()
+        self._watchdog_damped = False
         self._safety: Any = None
         self._state: RobotState | None = None
         self._lock = threading.Lock()
@@ -210,6 +251,8 @@ class UnitreeBackend:
         self._cmd = sdk.LowCmd()
         self.udp.InitCmdData(self._cmd)
         self._cmd.levelFlag = LOWLEVEL
+        self._ticks = TickClock()
+        self._watchdog_damped = False
         self._safety = sdk.Safety(sdk.LeggedType.Go1) if self.position_limit else None
         self._stop.clear()
         self._thread = threading.Thread(target=self._exchange, name="bfc-unitree-udp", daemon=True)
@@ -233,11 +276,14 @@ class UnitreeBackend:
         while not self._stop.is_set():
             if self.udp.Recv() == 0:
                 self.udp.GetRecv(state)
-                fresh = unpack_state(state, self.motor_index, time.monotonic())
+                fresh = unpack_state(state, self.motor_index, self._ticks.seconds(state.tick))
                 with self._lock:
                     self._state = fresh
                     self.received += 1
             with self._lock:
+                if not self._watchdog_damped and self.watchdog.poll():
+                    pack_damping(self._cmd, self.motor_index, self.damping_kd)  # the loop stalled
+                    self._watchdog_damped = True
                 self.udp.SetSend(self._cmd)
             self.udp.Send()
             self.sent += 1
@@ -249,15 +295,21 @@ class UnitreeBackend:
                 next_t = time.monotonic()
 
     def read_state(self) -> RobotState:
-        """The latest state received (its timestamp is its arrival time)."""
+        """The latest state received (its timestamp is the robot's tick, in seconds)."""
         with self._lock:
             if self._state is None:
                 raise BfcError("no state received from the Go1 yet")
             return self._state
 
     def send(self, targets: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
-        """Replace the command the thread sends with position targets and gains (policy order)."""
+        """Replace the command the thread sends with position targets and gains (policy order).
+
+        Refused (the command stays damping) once the watchdog has tripped.
+        """
         with self._lock:
+            if not self.watchdog.refresh():
+                pack_damping(self._cmd, self.motor_index, self.damping_kd)
+                return
             pack_position(
                 self._cmd, targets, kp, kd, self.motor_index, kp_max=self.kp_max, kd_max=self.kd_max,
                 safety=self._safety,
@@ -266,6 +318,7 @@ class UnitreeBackend:
     def damp(self) -> None:
         """Replace the command with damping mode."""
         with self._lock:
+            self.watchdog.release()
             pack_damping(self._cmd, self.motor_index, self.damping_kd)
 
     def advance(self, dt: float) -> None:

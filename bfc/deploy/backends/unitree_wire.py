@@ -22,7 +22,8 @@ words, MSB first, no final XOR.
 
 :class:`FakeGo1` is a UDP peer bound to 127.0.0.1 only: it decodes every LowCmd it receives, records it, moves its
 joints toward position targets (first order) and answers each command with a LowState, or stops answering
-(``silent_after``) to exercise the watchdog. It is for tests and dry runs; it is not a simulator.
+(``silent_after``), or keeps answering with frozen sensors and the same ``tick`` (``freeze_after``), to exercise
+the staleness check. It is for tests and dry runs; it is not a simulator.
 """
 
 from __future__ import annotations
@@ -177,6 +178,9 @@ class FakeGo1:
         quat: IMU orientation ``(w, x, y, z)`` it reports.
         follow: Fraction of the way each joint moves toward its position target per command (0: joints stay).
         silent_after: Stop answering after this many commands (still recording them); ``None``: always answer.
+        freeze_after: After this many commands, keep answering with the state and ``tick`` of that moment (frozen
+            sensors: packets arrive, nothing changes); ``None``: never freeze.
+        gyro: IMU angular velocity it reports (rad/s).
         port: UDP port to bind on 127.0.0.1 (0: any free port; see :attr:`port` after :meth:`start`).
     """
 
@@ -184,11 +188,15 @@ class FakeGo1:
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
     follow: float = 0.05
     silent_after: int | None = None
+    freeze_after: int | None = None
+    gyro: tuple[float, float, float] = (0.0, 0.0, 0.0)
     port: int = 0
     commands: list[list[DecodedMotorCmd]] = field(default_factory=list)
     """Every command received, decoded (20 motors each)."""
     bad_crc: int = 0
     """Commands whose CRC did not match."""
+    frozen_replies: int = 0
+    """States sent while frozen (``freeze_after``): the same packet, the same tick."""
 
     def __post_init__(self) -> None:
         self.q = np.array(self.q0, dtype=np.float64)
@@ -241,6 +249,7 @@ class FakeGo1:
     def _serve(self) -> None:
         assert self._sock is not None
         n = len(self.q)
+        frozen: bytes | None = None
         while not self._stop.is_set():
             try:
                 packet, addr = self._sock.recvfrom(2048)
@@ -262,8 +271,15 @@ class FakeGo1:
             self.dq = (self.q - previous) / 0.002
             if self.silent_after is not None and count > self.silent_after:
                 continue
-            tick = int((time.monotonic() - self._t0) * 1e6)
-            reply = encode_low_state(self.q, self.dq, self.tau, np.asarray(self.quat), np.zeros(3), tick)
+            if self.freeze_after is not None and count > self.freeze_after:
+                if frozen is None:
+                    frozen = encode_low_state(self.q, self.dq, self.tau, np.asarray(self.quat), np.asarray(self.gyro),
+                                              int((time.monotonic() - self._t0) * 1e6))  # fmt: skip
+                reply = frozen
+                self.frozen_replies += 1
+            else:
+                tick = int((time.monotonic() - self._t0) * 1e6)
+                reply = encode_low_state(self.q, self.dq, self.tau, np.asarray(self.quat), np.asarray(self.gyro), tick)
             try:
                 self._sock.sendto(reply, addr)
             except OSError:
