@@ -1,10 +1,11 @@
 # Two commands on a fresh machine (Python 3.11 with pip and venv):
-#   make demo   creates .venv, installs bfc, compiles every bundled spec, runs a short shaped rollout
+#   make demo   creates .venv, installs bfc, then the main job in ~1.5 min (benchmarks/demo.py): compiles every
+#               bundled spec, trains shaped PPO on CartPole until it balances and evaluates it, runs a Go1 policy
+#               for 5 s in the sim deploy
 #   make test   creates .venv if needed, runs ruff and the test suite
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
-SPECS := $(wildcard specs/*/*.yaml)
 
 .PHONY: setup demo test lint bench clean
 
@@ -19,10 +20,7 @@ $(BIN)/.installed: pyproject.toml
 setup: $(BIN)/.installed
 
 demo: setup
-	@for spec in $(SPECS); do echo "== bfc compile $$spec"; $(BIN)/bfc compile $$spec || exit $$?; done
-	$(BIN)/bfc inspect bounds robots/go1/go1.urdf --compare robots/go1/go1.xml
-	$(BIN)/bfc rollout specs/cartpole/quadratic.yaml --steps 200
-	$(BIN)/bfc rollout specs/walkers/halfcheetah-exp.yaml --steps 200
+	$(BIN)/python benchmarks/demo.py
 
 lint: setup
 	$(BIN)/ruff check bfc tests benchmarks

@@ -194,6 +194,7 @@ def evaluate_command(
     """Deterministic rollouts of RUN's policy: energy, actuation coefficient, smoothness, violations."""
     from rich.table import Table
 
+    from bfc.evaluate.batched import EVAL_LOG
     from bfc.evaluate.evaluate import evaluate_run
 
     summary = evaluate_run(run, episodes=episodes, seed=seed, backend=backend)
@@ -214,6 +215,9 @@ def evaluate_command(
         for angle, energy, ok in zip(s["angles"], s["energy_abs"], s["stabilised"], strict=True):
             console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{'' if ok else '  (not stabilised)'}")
     console.print(f"written to {Path(run) / 'eval'}")
+    log = Path(run) / EVAL_LOG
+    if log.is_file():  # rsl-rl runs: what rsl-rl printed while the policy was rebuilt
+        console.print(f"rsl-rl's messages: {log}")
 
 
 _JobsOption = Annotated[
@@ -408,6 +412,13 @@ def inspect_bounds_command(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON list, one object per joint.")] = False,
     keyframe: Annotated[str | None, typer.Option("--keyframe", help="MJCF keyframe for the nominal pose.")] = None,
+    tol: Annotated[
+        float,
+        typer.Option(
+            "--tol",
+            help="--compare: values closer than this (rad or m) are equal; smaller deltas are shown, not counted.",
+        ),
+    ] = 1e-4,
 ) -> None:
     """Show the joint limits, nominal pose and observation indices of MODEL."""
     from bfc.robot import (
@@ -417,7 +428,9 @@ def inspect_bounds_command(
         render_bounds_table,
         render_comparison_table,
     )
+    from bfc.robot.compare import check_tolerance
 
+    check_tolerance(tol)  # before loading anything: a bad option is the cheapest error
     first = load_robot(model, keyframe=keyframe)
     if compare is None:
         if as_json:
@@ -427,10 +440,10 @@ def inspect_bounds_command(
         return
     second = load_robot(compare)
     if as_json:
-        rows = [row.to_dict() for row in compare_descriptions(first, second)]
+        rows = [row.to_dict() for row in compare_descriptions(first, second, tol)]
         typer.echo(json.dumps(rows, indent=2))
     else:
-        _console().print(render_comparison_table(first, second))
+        _console().print(render_comparison_table(first, second, tol))
 
 
 def _print_version(value: bool) -> None:

@@ -16,7 +16,7 @@ from bfc.barrier.kernels import check_kernel_params, get_kernel
 from bfc.compiler.env_info import EnvInfo, describe_gym_env, probe_env
 from bfc.compiler.resolved import BoundProvenance, ResolvedBarrier, ResolvedEntry, ResolvedSpec
 from bfc.errors import BfcError, BfcSpecError
-from bfc.robot import JointLimits, RobotDescription, load_robot
+from bfc.robot import NOMINAL_POSE_FIX, JointLimits, RobotDescription, load_robot, nominal_position
 from bfc.spec.load import LoadedSpec
 from bfc.spec.models import (
     BarrierSpec,
@@ -277,23 +277,23 @@ def _check_nominal(
 ) -> tuple[list[ResolvedEntry], list[str]]:
     checked, outside = [], []
     for entry in entries:
-        inside = None if entry.nominal is None else bool(entry.lower < entry.nominal < entry.upper)
-        checked.append(entry.model_copy(update={"nominal_inside": inside}))
-        if inside is False:
-            outside.append(f"{entry.name} = {entry.nominal:.4g} not in [{entry.lower:.4g}, {entry.upper:.4g}]")
+        # One rule with `bfc inspect bounds`: strictly inside; a nominal on a bound is not inside.
+        position = None if entry.nominal is None else nominal_position(entry.lower, entry.upper, entry.nominal)
+        checked.append(entry.model_copy(update={"nominal_inside": None if position is None else position == "inside"}))
+        span = f"[{entry.lower:.4g}, {entry.upper:.4g}]"
+        if position == "on bound":
+            outside.append(f"{entry.name} = {entry.nominal:.4g} on a bound of {span}")
+        elif position == "outside":
+            outside.append(f"{entry.name} = {entry.nominal:.4g} not in {span}")
     warnings = []
     if outside:
         message = (
-            f"the nominal pose lies outside the bounds for {len(outside)} entr{'y' if len(outside) == 1 else 'ies'} "
-            f"({'; '.join(outside)}), so the barrier punishes the robot's default state"
+            f"the nominal pose lies outside (or on) the bounds for {len(outside)} "
+            f"entr{'y' if len(outside) == 1 else 'ies'} ({'; '.join(outside)}), so the barrier punishes the "
+            "robot's default state"
         )
         if barrier.nominal_check == "error":
-            problems.add(
-                f"{where}.bounds",
-                message,
-                "widen the bounds (soft_factor, margin or explicit values), drop those entries, or set "
-                "nominal_check: warn if the env really starts there",
-            )
+            problems.add(f"{where}.bounds", message, NOMINAL_POSE_FIX)
         elif barrier.nominal_check == "warn":
             warnings.append(message)
     return checked, warnings

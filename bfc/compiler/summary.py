@@ -8,7 +8,8 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
-from bfc.compiler.resolved import ResolvedBarrier, ResolvedSpec
+from bfc.compiler.resolved import ResolvedBarrier, ResolvedEntry, ResolvedSpec
+from bfc.robot.joints import nominal_position
 
 __all__ = ["render_summary"]
 
@@ -28,6 +29,16 @@ def _guard_text(barrier: ResolvedBarrier) -> str:
             parts.append(template.format(v=value, e=math.exp(value) if key == "max_exponent" else 0.0))
     parts.append(f"rates clipped at +/-{barrier.max_rate:g}")
     return "; ".join(parts)
+
+
+def _inside_text(entry: ResolvedEntry) -> Text:
+    """``yes``, ``on bound`` or ``NO`` by :func:`~bfc.robot.joints.nominal_position` (as ``bfc inspect bounds``)."""
+    if entry.nominal_inside is None or entry.nominal is None:
+        return Text("-")
+    if entry.nominal_inside:
+        return Text("yes", style="green")
+    on_bound = nominal_position(entry.lower, entry.upper, entry.nominal) == "on bound"
+    return Text("on bound", style="bold red") if on_bound else Text("NO", style="bold red")
 
 
 def _barrier_table(barrier: ResolvedBarrier) -> Table:
@@ -54,9 +65,7 @@ def _barrier_table(barrier: ResolvedBarrier) -> Table:
                 origin += f" x{p.soft_factor:g} about mid, margin {p.margin:g}"
         else:
             origin = "spec"
-        inside = {True: Text("yes", style="green"), False: Text("NO", style="bold red"), None: Text("-")}[
-            e.nominal_inside
-        ]
+        inside = _inside_text(e)
         table.add_row(
             e.name,
             str(e.obs_index),

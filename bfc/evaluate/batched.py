@@ -8,7 +8,10 @@ action change, violations).
 
 from __future__ import annotations
 
+import contextlib
 import copy
+from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 from bfc.compiler.compile import compile_barrier
@@ -16,7 +19,22 @@ from bfc.compiler.lock import read_lock
 from bfc.errors import BfcError
 from bfc.train.rundir import RunDir
 
-__all__ = ["evaluate_batched"]
+__all__ = ["EVAL_LOG", "evaluate_batched", "quiet_into"]
+
+EVAL_LOG = Path("eval") / "eval.log"
+"""Where, relative to the run, evaluation writes what rsl-rl prints (its model reprs, observation sets)."""
+
+
+@contextlib.contextmanager
+def quiet_into(log: Path) -> Iterator[None]:
+    """Send what Python code prints to stdout into ``log`` (appended) instead of the terminal.
+
+    rsl-rl prints its observation sets and both models' ``repr`` when an ``OnPolicyRunner`` is built: useful
+    in a log, noise above ``bfc evaluate``'s table.
+    """
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("a", encoding="utf-8") as f, contextlib.redirect_stdout(f):
+        yield
 
 
 def _policy_path(run: RunDir) -> Any:  # noqa: ANN401 - a Path
@@ -55,10 +73,12 @@ def evaluate_batched(
     batched = make_eval_batched_env(env_spec, num_envs=episodes)
     env = RslRlVecEnv(batched, barrier, shaping=bool(info["shaping"]))
     trainer = TrainerSpec.model_validate(info["trainer"])
-    runner = OnPolicyRunner(env, copy.deepcopy(rsl_rl_config(trainer)), log_dir=None, device="cpu")
     path = _policy_path(run)
-    runner.alg.load(torch.load(path, weights_only=True, map_location="cpu"), None, True)
-    policy = runner.get_inference_policy(device="cpu")
+    with quiet_into(run.root / EVAL_LOG):
+        print(f"== bfc evaluate: {path.relative_to(run.root)}, {episodes} episode(s), seed {seed}")
+        runner = OnPolicyRunner(env, copy.deepcopy(rsl_rl_config(trainer)), log_dir=None, device="cpu")
+        runner.alg.load(torch.load(path, weights_only=True, map_location="cpu"), None, True)
+        policy = runner.get_inference_policy(device="cpu")
     try:
         rows = run_policy_episodes(env, policy, seed)
     finally:

@@ -54,6 +54,7 @@ __all__ = [
     "collect_runs",
     "stabilise_energy",
     "compare_command",
+    "display_path",
     "format_seeds",
     "second_plot_name",
     "summary_json",
@@ -620,8 +621,8 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
             "eval": stats[v],
         }
     return {
-        "dir": str(out_dir),
-        "spec": compare.get("spec"),
+        "dir": display_path(out_dir),
+        "spec": display_path(compare["spec"]) if compare.get("spec") else compare.get("spec"),
         "env_id": _first(records, "env_id"),
         "algo": (_first(records, "trainer") or {}).get("algo"),
         "versions": _first(records, "versions") or {},
@@ -704,9 +705,42 @@ def format_seeds(seeds: list[int]) -> str:
     return ",".join(parts)
 
 
+def display_path(path: str | Path, cwd: Path | None = None) -> str:
+    """``path`` as a report shows it: relative to the working directory when inside it, else as given.
+
+    A report is read (and its commands rerun) from the repository, not from the machine it was written on,
+    so ``/home/me/bfc/specs/x.yaml`` shows as ``specs/x.yaml`` when run from ``/home/me/bfc``.
+
+    Args:
+        path: An absolute or relative path.
+        cwd: The directory to be relative to (default: the working directory).
+
+    Returns:
+        The relative path (``"."`` for the directory itself), or ``str(path)`` unchanged.
+
+    Example:
+        >>> display_path("/repo/specs/x.yaml", cwd=Path("/repo")), display_path("/elsewhere/x.yaml", cwd=Path("/repo"))
+        ('specs/x.yaml', '/elsewhere/x.yaml')
+        >>> display_path("results/cartpole", cwd=Path("/repo"))
+        'results/cartpole'
+    """
+    given = Path(path)
+    if not given.is_absolute():
+        return str(path)
+    base = Path.cwd() if cwd is None else cwd
+    # Compare as written first, then with symlinks resolved (a cwd under a symlinked home, /tmp on macOS).
+    for candidate, root in ((given, base), (given.resolve(), base.resolve())):
+        try:
+            return str(candidate.relative_to(root))
+        except ValueError:
+            continue
+    return str(path)
+
+
 def compare_command(compare: dict[str, Any], out_dir: Path) -> str:
-    """The ``bfc compare`` command line that produced ``compare.json``."""
-    cmd = ["bfc", "compare", str(compare.get("spec")), "--seeds", format_seeds([int(s) for s in compare["seeds"]])]
+    """The ``bfc compare`` command line that produced ``compare.json``, paths shown by :func:`display_path`."""
+    spec = display_path(compare["spec"]) if compare.get("spec") else str(compare.get("spec"))
+    cmd = ["bfc", "compare", spec, "--seeds", format_seeds([int(s) for s in compare["seeds"]])]
     cmd += ["--variants", ",".join(compare["variants"])]
     cmd += ["--timesteps", str(compare["timesteps"])] if compare.get("timesteps") else []
     if compare.get("backend", "local") == "ray":
@@ -716,4 +750,4 @@ def compare_command(compare: dict[str, Any], out_dir: Path) -> str:
         cmd += ["--gpus-per-run", f"{float(ray['gpus_per_run']):g}"] if ray.get("gpus_per_run") else []
     else:
         cmd += ["--jobs", str(compare.get("jobs") or 1)]
-    return shlex.join([*cmd, "--out", str(out_dir)])
+    return shlex.join([*cmd, "--out", display_path(out_dir)])

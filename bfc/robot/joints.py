@@ -9,6 +9,8 @@ Example:
     >>> lo, hi = knee.soft_limits(0.9)
     >>> round(lo, 4), round(hi, 4)
     (-2.7215, -0.9845)
+    >>> nominal_position(-2.618, 0.0, 0.0)  # Walker2d's thigh: bfc compile refuses this nominal
+    'on bound'
 """
 
 from __future__ import annotations
@@ -17,17 +19,96 @@ import fnmatch
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Literal
 
 from bfc.errors import BfcError
 
-__all__ = ["ANGULAR_TYPES", "LINEAR_TYPES", "JointLimits", "RobotDescription"]
+__all__ = [
+    "ANGULAR_TYPES",
+    "LINEAR_TYPES",
+    "NOMINAL_POSE_FIX",
+    "JointLimits",
+    "Mimic",
+    "NominalPosition",
+    "RobotDescription",
+    "SkippedJoint",
+    "nominal_position",
+]
 
 ANGULAR_TYPES = frozenset({"revolute", "continuous", "hinge"})
 """Joint types whose position is an angle in radians."""
 
 LINEAR_TYPES = frozenset({"prismatic", "slide"})
 """Joint types whose position is a length in metres."""
+
+NominalPosition = Literal["inside", "on bound", "outside"]
+"""Where a nominal value lies relative to a ``[lower, upper]`` range (see :func:`nominal_position`)."""
+
+NOMINAL_POSE_FIX = (
+    "widen the bounds with a negative margin (bounds: {from: robot, margin: -0.05} moves each limit 0.05 rad or m "
+    "outwards; soft_factor only narrows and must be in (0, 1]), give explicit bounds, leave those joints out, or set "
+    "nominal_check: warn if the env really starts there"
+)
+"""The fix shown when a nominal pose lies on or outside the bounds (``bfc inspect bounds`` and ``bfc compile``)."""
+
+
+def nominal_position(lower: float, upper: float, nominal: float) -> NominalPosition:
+    """Where ``nominal`` lies in ``[lower, upper]``, by the rule ``bfc compile`` enforces.
+
+    Inside means strictly inside, ``lower < nominal < upper``: a barrier whose bound passes through the
+    nominal pose is at its edge in the robot's default state, so a nominal exactly on a bound is reported
+    apart from one inside. There is no tolerance: the comparison is on the numbers as read.
+
+    Args:
+        lower: Lower bound (radians or metres).
+        upper: Upper bound, same unit.
+        nominal: Nominal value, same unit.
+
+    Returns:
+        ``"inside"``, ``"on bound"`` (equal to ``lower`` or ``upper``) or ``"outside"`` (also for NaN).
+
+    Example:
+        >>> [nominal_position(-1.0, 0.0, q) for q in (-0.5, 0.0, 0.5)]
+        ['inside', 'on bound', 'outside']
+    """
+    if lower < nominal < upper:
+        return "inside"
+    if nominal in (lower, upper):
+        return "on bound"
+    return "outside"
+
+
+@dataclass(frozen=True)
+class Mimic:
+    """A joint that follows another: ``q = multiplier * q_parent + offset`` (URDF ``<mimic>``).
+
+    Attributes:
+        joint: Name of the joint it follows (the parent).
+        multiplier: Factor on the parent's position (URDF default 1).
+        offset: Added after scaling, in the joint's unit (URDF default 0).
+    """
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+    def describe(self) -> str:
+        """Short text such as ``"knee x-1.5 +0.1"`` (offset left out when 0)."""
+        text = f"{self.joint} x{self.multiplier:g}"
+        return text + (f" {self.offset:+g}" if self.offset else "")
+
+
+@dataclass(frozen=True)
+class SkippedJoint:
+    """A joint of the source that has no single position to bound, so it is left out of the description.
+
+    Attributes:
+        name: Joint name as written in the source.
+        type: Its type: ``"fixed"``, ``"floating"``, ``"planar"`` (URDF) or ``"free"``, ``"ball"`` (MJCF).
+    """
+
+    name: str
+    type: str
 
 
 @dataclass(frozen=True)
@@ -51,6 +132,7 @@ class JointLimits:
         raw_lower: Lower limit as written in the file (degrees when MJCF ``compiler angle="degree"``).
         raw_upper: Upper limit as written in the file.
         raw_unit: Unit of the raw values: ``"rad"``, ``"deg"`` or ``"m"``.
+        mimic: The joint this one follows, where the source says so (URDF ``<mimic>``, MJCF joint equality).
     """
 
     name: str
@@ -68,6 +150,7 @@ class JointLimits:
     raw_lower: float | None = None
     raw_upper: float | None = None
     raw_unit: str = "rad"
+    mimic: Mimic | None = None
 
     @property
     def is_angular(self) -> bool:
@@ -108,7 +191,8 @@ class JointLimits:
         if not (math.isfinite(factor) and factor > 0):
             raise BfcError(
                 f"soft factor {factor!r} for joint '{self.name}' must be a positive finite number",
-                fix="use a factor in (0, 1] to shrink the range, or > 1 to widen it",
+                fix="use a soft factor in (0, 1] to narrow the range about its midpoint; to widen it, use a "
+                "negative margin",
             )
         if not math.isfinite(margin):
             raise BfcError(f"soft margin {margin!r} for joint '{self.name}' must be finite", fix="use a finite margin")
@@ -129,15 +213,30 @@ class JointLimits:
 
     @property
     def nominal_inside(self) -> bool | None:
-        """Whether the nominal position lies inside the hard limits (inclusive); ``None`` when unlimited."""
+        """Whether the nominal position lies inside the hard limits, bounds included; ``None`` when unlimited.
+
+        Inclusive, so a nominal on a bound counts as inside here; :attr:`nominal_position` tells the two apart
+        by the strict rule ``bfc compile`` applies.
+        """
         if not self.limited or self.lower is None or self.upper is None:
             return None
         return self.lower <= self.nominal <= self.upper
 
+    @property
+    def nominal_position(self) -> NominalPosition | None:
+        """:func:`nominal_position` of the nominal pose in the hard limits; ``None`` when unlimited."""
+        if not self.limited or self.lower is None or self.upper is None:
+            return None
+        return nominal_position(self.lower, self.upper, self.nominal)
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict of every field plus ``nominal_inside`` and ``unit``."""
+        """JSON-ready dict of every field plus ``nominal_inside``, ``nominal_position`` and ``unit``.
+
+        ``mimic`` is ``{"joint", "multiplier", "offset"}`` or ``None``.
+        """
         out = asdict(self)
         out["nominal_inside"] = self.nominal_inside
+        out["nominal_position"] = self.nominal_position
         out["unit"] = self.unit
         return out
 
@@ -152,12 +251,14 @@ class RobotDescription:
         joints: Movable joints in model order; fixed, free, ball, floating and planar joints are skipped.
         nominal_source: Where :attr:`JointLimits.nominal` came from, e.g. ``"URDF zero pose"``, ``"qpos0"``,
             ``"keyframe 'home'"``, ``"env init_qpos"``.
+        skipped: The joints left out of :attr:`joints`, in source order, so that a listing can say so.
     """
 
     source: str
     kind: str
     joints: tuple[JointLimits, ...]
     nominal_source: str
+    skipped: tuple[SkippedJoint, ...] = ()
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -219,10 +320,11 @@ class RobotDescription:
         return tuple(j for j in self.joints if j.name in chosen)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict: source, kind, nominal_source and one dict per joint."""
+        """JSON-ready dict: source, kind, nominal_source, one dict per joint and the skipped joints."""
         return {
             "source": self.source,
             "kind": self.kind,
             "nominal_source": self.nominal_source,
             "joints": [j.to_dict() for j in self.joints],
+            "skipped": [asdict(s) for s in self.skipped],
         }

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bfc.errors import BfcError
-from bfc.robot.joints import JointLimits, RobotDescription
+from bfc.robot.joints import JointLimits, Mimic, RobotDescription, SkippedJoint
 from bfc.robot.xml import ParseError, parse_root
 
 if TYPE_CHECKING:
@@ -19,6 +19,8 @@ if TYPE_CHECKING:
 __all__ = ["compiler_angle_is_degree", "describe_model", "load_mjcf"]
 
 _HINGE, _SLIDE = 3, 2  # mujoco.mjtJoint.mjJNT_HINGE / mjJNT_SLIDE (free = 0 and ball = 1 are skipped)
+_SKIPPED_TYPES = {0: "free", 1: "ball"}
+_EQ_JOINT = 2  # mujoco.mjtEq.mjEQ_JOINT
 
 
 def compiler_angle_is_degree(path: str | Path) -> bool:
@@ -86,6 +88,22 @@ def _joint_effort(model: mujoco.MjModel, joint_id: int) -> float | None:
     return None
 
 
+def _joint_mimics(model: mujoco.MjModel, names: list[str]) -> dict[int, Mimic]:
+    """Joint id -> the joint it follows, from active ``<equality><joint joint1 joint2 polycoef>`` constraints.
+
+    MuJoCo's constraint is ``q1 - q1_0 = c0 + c1 (q2 - q2_0) + c2 (q2 - q2_0)^2 + ...``; the linear part is
+    URDF's mimic (``c1`` the multiplier, ``c0`` the offset, exact when both ``qpos0`` are zero, as usual). A
+    constraint without ``joint2`` (joint1 held at a constant) follows no joint and is not a mimic.
+    """
+    out: dict[int, Mimic] = {}
+    for e in range(model.neq):
+        if int(model.eq_type[e]) != _EQ_JOINT or not bool(model.eq_active0[e]) or int(model.eq_obj2id[e]) < 0:
+            continue
+        offset, multiplier = float(model.eq_data[e, 0]), float(model.eq_data[e, 1])
+        out[int(model.eq_obj1id[e])] = Mimic(names[int(model.eq_obj2id[e])], multiplier, offset)
+    return out
+
+
 def _raw(value: float, degree: bool) -> float:
     return round(math.degrees(value), 9) if degree else value
 
@@ -110,13 +128,16 @@ def describe_model(
         degree: Whether the file wrote hinge ranges in degrees; ``None`` when unknown (raw values in radians).
 
     Returns:
-        The description; free and ball joints are skipped.
+        The description; free and ball joints are skipped (listed in ``skipped``).
     """
     joints: list[JointLimits] = []
+    skipped: list[SkippedJoint] = []
     names = [model.joint(j).name or f"joint{j}" for j in range(model.njnt)]
+    mimics = _joint_mimics(model, names)
     for j in range(model.njnt):
         jtype = int(model.jnt_type[j])
         if jtype not in (_HINGE, _SLIDE):
+            skipped.append(SkippedJoint(names[j], _SKIPPED_TYPES.get(jtype, str(jtype))))
             continue
         hinge = jtype == _HINGE
         limited = bool(model.jnt_limited[j])
@@ -141,9 +162,12 @@ def describe_model(
                 raw_lower=raw_lower,
                 raw_upper=raw_upper,
                 raw_unit=("deg" if degree else "rad") if hinge else "m",
+                mimic=mimics.get(j),
             )
         )
-    return RobotDescription(source=source, kind=kind, joints=tuple(joints), nominal_source=nominal_source)
+    return RobotDescription(
+        source=source, kind=kind, joints=tuple(joints), nominal_source=nominal_source, skipped=tuple(skipped)
+    )
 
 
 def load_mjcf(path: str | Path, keyframe: str | None = None) -> RobotDescription:

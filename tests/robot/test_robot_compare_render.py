@@ -84,6 +84,7 @@ def test_json_has_every_field() -> None:
     expected = {
         "name", "type", "lower", "upper", "limited", "velocity", "effort", "nominal", "qpos_address", "qvel_address",
         "obs_index", "obs_vel_index", "raw_lower", "raw_upper", "raw_unit", "nominal_inside", "unit",
+        "mimic", "nominal_position",  # added with mimic joints and the strict (compile's) nominal rule
     }  # fmt: skip
     assert set(rows[0]) == expected
     assert rows[2]["nominal_inside"] is False
