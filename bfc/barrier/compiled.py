@@ -12,6 +12,12 @@ Three estimates of ``dh/dt`` (``hdot``):
 - ``difference``: ``(h(s_t) - h(s_{t-1})) / dt``, the only one whose sum over an episode telescopes:
   ``sum_t dh/dt * dt = h(s_T) - h(s_0)`` exactly, so it cannot pay a policy for motion that returns to
   where it started. The first two are biased for a concave ``h`` and a coarse control period.
+
+Finite rewards: the kernels clip the state, rates are clipped to ``max_rate``, and the spec caps every number
+(:mod:`bfc.spec.models`), so :meth:`Barrier.reward_bound` is finite and far below float64's range for any state.
+float32 observations are evaluated in float32 when that bound (and the exponents' rounding) fits float32, and
+otherwise after casting them to float64 (the outputs are then float64); float16 ones are first cast to float32.
+An observation narrower than the largest index a term reads is an :class:`ObservationWidthError`.
 """
 
 from __future__ import annotations
@@ -25,9 +31,9 @@ import numpy as np
 from array_api_compat import array_namespace, device, is_torch_array
 
 from bfc.barrier.kernels import Kernel, get_kernel
-from bfc.errors import BarrierNaNError
+from bfc.errors import BarrierNaNError, BfcError
 
-__all__ = ["HDOT_MODES", "Barrier", "BarrierOutput", "BarrierTerm"]
+__all__ = ["HDOT_MODES", "Barrier", "BarrierOutput", "BarrierTerm", "ObservationWidthError"]
 
 Array = Any  # a NumPy ndarray or a torch.Tensor
 
@@ -38,6 +44,19 @@ HDOT_MODES = ("analytic", "finite_difference", "difference", "none")
 """The ``dh/dt`` estimates a term can use (see the module docstring)."""
 PREVIOUS_MODES = frozenset({"finite_difference", "difference"})
 """Modes that read the previous observation."""
+MIN_DT, MAX_DT = 1.0e-9, 1.0e6
+"""Accepted control periods (seconds): ``difference`` divides by dt and ``scale_by_dt`` multiplies by it."""
+_FLOAT32_BOUND = 1.0e37
+"""Largest :meth:`Barrier.reward_bound` evaluated in float32 (float32's max is 3.4e38; the rest is slack for
+rounding and for the sums)."""
+_FLOAT32_EXPONENT_REACH = 2.0**20
+"""Largest ``b * (max |bound| + c / b)`` of an exponential term evaluated in float32: the kernel's exponents are
+differences of products of that size, so float32 rounds them by up to ~3 * reach * 2^-24 (0.2 here); at 1e9 the
+error would be ~100 and exp() would overflow although the exact exponent is at most c."""
+
+
+class ObservationWidthError(BfcError, ValueError):
+    """An observation has fewer entries than the barrier reads (it would silently read nothing, or a shifted entry)."""
 
 
 @dataclass(frozen=True)
@@ -163,6 +182,65 @@ def _index(indices: tuple[int, ...]) -> slice | np.ndarray:
     return np.asarray(indices, dtype=np.int64)
 
 
+def _exponent_reach(term: BarrierTerm) -> float:
+    """``b * (max |bound| + c / b)``: the size of the products the exponential kernel subtracts (0 for others)."""
+    if term.kernel_name != "exponential":
+        return 0.0
+    try:
+        b, c = float(term.params["b"]), float(term.params.get("max_exponent", 30.0))
+    except (KeyError, TypeError, ValueError):
+        return math.inf  # not a valid exponential term; the kernel call will say so
+    return b * max(abs(v) for v in term.lower + term.upper) + c
+
+
+def _kernel_bounds(term: BarrierTerm) -> tuple[float, float]:
+    """``(bound of sum |h|, bound of sum |dh/ds|)`` of a built-in kernel over all states (see :func:`_term_bound`).
+
+    Raises:
+        ValueError: A custom kernel (no known bound).
+    """
+    params = term.params
+    if term.kernel_name == "quadratic":
+        a, k = float(params["a"]), float(params.get("max_excess", 10.0))
+        widths = [hi - lo for lo, hi in zip(term.lower, term.upper, strict=True)]
+        h_bound = sum(a * w * w * max(k * (k + 1.0), 0.25) for w in widths)
+        return h_bound, sum(a * w * (1.0 + 2.0 * k) for w in widths)
+    if term.kernel_name == "exponential":
+        a, b, c = float(params["a"]), float(params["b"]), float(params.get("max_exponent", 30.0))
+        d = len(term.lower)
+        return d * a * (1.0 + 2.0 * math.exp(c)), d * 2.0 * a * b * math.exp(c)
+    raise ValueError(f"no bound known for kernel {term.kernel_name!r}")
+
+
+def _term_bound(term: BarrierTerm, dt: float, scale_by_dt: bool) -> float:
+    """Bound of every number computed for one term over all states, exact arithmetic (``inf`` for custom kernels).
+
+    Per entry of range width ``w`` (after each kernel's clip of the state):
+
+    - quadratic (``a``, ``k = max_excess``): ``|h| <= a w^2 max(k (k + 1), 1/4)``, ``|dh/ds| <= a w (1 + 2k)``;
+    - exponential (``a``, ``b``, ``c = max_exponent``): both exponents are at most ``c``, so
+      ``|h| <= a (1 + 2 e^c)`` and ``|dh/ds| <= 2 a b e^c``.
+
+    Then ``|dh/dt| <= sum |dh/ds| * max_rate`` (analytic, finite_difference) or ``2 sum |h| / dt`` (difference),
+    and the term is ``|weight| * (dt if scaled) * (gamma * sum |h| + |dh/dt|)``. The unweighted values count too:
+    with weight 0 an infinite ``h`` would still make ``0 * inf = NaN``.
+    """
+    try:
+        h_bound, slope_bound = _kernel_bounds(term)
+    except (KeyError, TypeError, ValueError, OverflowError):
+        return math.inf  # a custom kernel, or parameters the kernel call will reject
+    if term.hdot == "difference":
+        rate_bound = 2.0 * h_bound / dt
+    elif term.hdot == "none":
+        rate_bound = 0.0
+    else:
+        rate_bound = slope_bound * term.max_rate
+    scale = dt if scale_by_dt else 1.0
+    gamma_h = abs(term.gamma) * h_bound
+    weighted = abs(term.weight) * scale * (gamma_h + rate_bound)
+    return max(2.0 * h_bound, gamma_h, slope_bound, rate_bound, weighted)
+
+
 @dataclass
 class _TermConstants:
     """One term's constants in one array namespace / device / dtype."""
@@ -206,6 +284,16 @@ class Barrier:
             raise ValueError("a barrier needs at least one term")
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f"dt must be a positive finite number, got {self.dt}")
+        if not MIN_DT <= self.dt <= MAX_DT:
+            raise ValueError(f"dt must lie in [{MIN_DT:g}, {MAX_DT:g}] seconds, got {self.dt:g}")
+        # Where the widest read is, once: __call__ compares it with the observation's width.
+        self._widest = max(
+            ((i, t.name) for t in self.terms for i in t.obs_indices + (t.velocity_indices or ())),
+            key=lambda pair: pair[0],
+        )
+        self._float32_ok = self.reward_bound() <= _FLOAT32_BOUND and all(
+            _exponent_reach(t) <= _FLOAT32_EXPONENT_REACH for t in self.terms
+        )
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -220,7 +308,27 @@ class Barrier:
     @property
     def max_index(self) -> int:
         """Largest observation index any term reads."""
-        return max(max(t.obs_indices + (t.velocity_indices or ())) for t in self.terms)
+        return self._widest[0]
+
+    def reward_bound(self) -> float:
+        """An upper bound of ``|reward|`` (and of every term, ``h`` and ``dh/dt`` part) over all states.
+
+        Exact arithmetic, from each term's bounds and parameters (see :func:`_term_bound`); ``inf`` when a term
+        uses a custom kernel, whose range bfc cannot know.
+        """
+        return sum(_term_bound(t, self.dt, self.scale_by_dt) for t in self.terms)
+
+    def _check_width(self, obs: Array, what: str = "observation") -> None:
+        """Raise :class:`ObservationWidthError` when ``obs`` is narrower than the widest index read."""
+        index, name = self._widest
+        if obs.ndim != 2 or obs.shape[-1] <= index:
+            width = obs.shape[-1] if obs.ndim else 0
+            raise ObservationWidthError(
+                f"barrier term '{name}' reads observation index {index}, but the {what} has shape "
+                f"{tuple(obs.shape)} ({width} entries; the barrier needs [N, {index + 1}] or wider)",
+                fix="pass batched observations [N, obs_dim] of the env the spec was compiled for (check the env id "
+                "and its observation wrappers, or the term's indices)",
+            )
 
     def _constants(self, obs: Array) -> list[_TermConstants]:
         xp = array_namespace(obs)
@@ -284,9 +392,16 @@ class Barrier:
 
         Raises:
             BarrierNaNError: A constrained entry (or its rate) is NaN, with the entry's name and env index.
+            ObservationWidthError: ``obs`` (or ``prev_obs``) is not ``[N, obs_dim]`` with ``obs_dim`` above
+                :attr:`max_index`.
         """
         xp = array_namespace(obs)
+        self._check_width(obs)
+        if prev_obs is not None and self.needs_previous:
+            self._check_width(prev_obs, "previous observation")
         obs = _real(xp, obs)
+        if obs.dtype == xp.float32 and not self._float32_ok:
+            obs = xp.astype(obs, xp.float64)  # this barrier's numbers may exceed float32's range (reward_bound)
         constants = self._constants(obs)
         scale = self.dt if self.scale_by_dt else 1.0
         terms: dict[str, Array] = {}
@@ -328,8 +443,12 @@ class Barrier:
 
         Returns:
             ``max(0, s - upper, lower - s)`` over all entries (physical units). Shape: ``[N]``; 0 inside.
+
+        Raises:
+            ObservationWidthError: ``obs`` is narrower than :attr:`max_index` + 1.
         """
         xp = array_namespace(obs)
+        self._check_width(obs)
         obs = _real(xp, obs)
         worst = None
         for c in self._constants(obs):

@@ -8,14 +8,127 @@ from typing import Any
 
 import yaml
 from pydantic import ValidationError
+from yaml.composer import ComposerError
+from yaml.constructor import ConstructorError
+from yaml.events import AliasEvent
+from yaml.nodes import MappingNode, Node
 
 from bfc.errors import BfcSpecError
 from bfc.spec.models import Spec
 
-__all__ = ["LoadedSpec", "load_spec", "override_section", "parse_spec", "validation_error_to_spec_error"]
+__all__ = [
+    "MAX_SPEC_BYTES",
+    "LoadedSpec",
+    "SpecLoader",
+    "load_spec",
+    "load_yaml_text",
+    "override_section",
+    "parse_spec",
+    "validation_error_to_spec_error",
+]
 
 _TYPE_FIX = "give a value of the expected type"
 _DISCRIMINATOR_TAGS = {"quadratic", "exponential", "custom"}
+MAX_SPEC_BYTES = 1_000_000
+"""Largest spec file read (1 MB); the bundled specs are a few kB, and parsing cost grows with the size."""
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
+class _AliasError(ComposerError):
+    """An anchor (``&name``) or alias (``*name``) in a spec."""
+
+
+class _DuplicateKeyError(ConstructorError):
+    """A mapping that gives one key twice."""
+
+    def __init__(self, key: object, first: yaml.Mark, second: yaml.Mark) -> None:
+        super().__init__(problem=f"duplicate key {key!r}", problem_mark=second)
+        self.key, self.first, self.second = key, first, second
+
+
+class SpecLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, minus what a spec never needs and an attacker can abuse.
+
+    - Anchors and aliases are refused: an alias is a reference, so nine nested aliases of nine items each
+      (a few hundred bytes, the "billion laughs") expand into 9^9 = 387 million values when the spec is validated.
+    - A mapping that gives a key twice is refused (PyYAML keeps the last one silently, so the first is ignored).
+    """
+
+    def compose_node(self, parent: Node | None, index: Any) -> Node:  # noqa: ANN401 - PyYAML's index (key or int)
+        """Compose one node; raise at the first anchor or alias."""
+        event = self.peek_event()
+        if isinstance(event, AliasEvent):
+            raise _AliasError(None, None, f"alias *{event.anchor} found", event.start_mark)
+        if getattr(event, "anchor", None) is not None:
+            raise _AliasError(None, None, f"anchor &{event.anchor} found", event.start_mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
+        """Construct a mapping; raise when a key is given twice (naming both lines)."""
+        if isinstance(node, MappingNode):
+            seen: dict[Any, yaml.Mark] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == _MERGE_TAG:
+                    continue  # a merge (<<) overrides on purpose; without aliases it can only merge inline maps
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node.start_mark)
+                except TypeError:
+                    continue  # an unhashable key: PyYAML's own construct_mapping reports it
+                if first is not key_node.start_mark:
+                    raise _DuplicateKeyError(key, first, key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _at(mark: yaml.Mark | None) -> str:
+    """`` at line L, column C`` of a PyYAML mark (1-based), or nothing."""
+    return f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+
+
+def load_yaml_text(text: str, file: str | Path | None = None) -> Any:  # noqa: ANN401 - any YAML value
+    """Parse spec YAML with :class:`SpecLoader`, turning every YAML problem into a :class:`BfcSpecError`.
+
+    Args:
+        text: The YAML.
+        file: Where it came from, for messages.
+
+    Returns:
+        The parsed value (a dict for a spec; the caller checks).
+
+    Raises:
+        BfcSpecError: Syntax error, a tag, an anchor or alias, a duplicate key, or nesting too deep; naming the line.
+    """
+    try:
+        return yaml.load(text, Loader=SpecLoader)  # noqa: S506 - SpecLoader is a SafeLoader
+    except RecursionError as e:
+        raise BfcSpecError(
+            "the YAML is nested too deeply to read", file=file, fix="flatten the file; a spec is a few levels deep"
+        ) from e
+    except _AliasError as e:
+        raise BfcSpecError(
+            f"YAML {e.problem}{_at(e.problem_mark)}: anchors and aliases are not allowed in specs",
+            file=file,
+            fix="write the value out in full where it is used (an alias can expand a small file into gigabytes)",
+        ) from e
+    except _DuplicateKeyError as e:
+        raise BfcSpecError(
+            f"YAML key {e.key!r} is given twice, at line {e.first.line + 1} and at line {e.second.line + 1}",
+            file=file,
+            fix="keep one of them (YAML would silently use the last)",
+        ) from e
+    except ConstructorError as e:
+        raise BfcSpecError(
+            f"YAML tag not allowed ({e.problem})",
+            file=file,
+            fix="remove the !!tag; specs are plain data, read with a safe loader",
+        ) from e
+    except yaml.YAMLError as e:
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise BfcSpecError(
+            f"YAML syntax error{_at(getattr(e, 'problem_mark', None))}: {problem}",
+            file=file,
+            fix="correct the YAML syntax there (indentation, ':' after keys, matching brackets and quotes)",
+        ) from e
 
 
 @dataclass(frozen=True)
@@ -55,30 +168,22 @@ def load_spec(path: str | Path) -> LoadedSpec:
             fix="check the path; specs are YAML files such as specs/cartpole/quadratic.yaml",
         )
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
+        with path.open("rb") as f:
+            data = f.read(MAX_SPEC_BYTES + 1)  # never more: a huge file is refused without reading it all
+    except OSError as e:
         raise BfcSpecError(f"cannot read the spec ({e})", file=path, fix="give a readable UTF-8 YAML file") from e
+    if len(data) > MAX_SPEC_BYTES:
+        raise BfcSpecError(
+            f"the spec file is larger than {MAX_SPEC_BYTES:,} bytes",
+            file=path,
+            fix="give the spec itself (a few kB); large tables (robot limits) belong in their own files",
+        )
     try:
-        raw = yaml.safe_load(text)
-    except RecursionError as e:
-        raise BfcSpecError(
-            "the YAML is nested too deeply to read", file=path, fix="flatten the file; a spec is a few levels deep"
-        ) from e
-    except yaml.constructor.ConstructorError as e:
-        raise BfcSpecError(
-            f"YAML tag not allowed ({e.problem})",
-            file=path,
-            fix="remove the !!tag; specs are plain data, read with a safe loader",
-        ) from e
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise BfcSpecError(
-            f"YAML syntax error{where}: {problem}",
-            file=path,
-            fix="correct the YAML syntax there (indentation, ':' after keys, matching brackets and quotes)",
-        ) from e
+        # Newlines as Path.read_text gives them (universal newlines), so the copy in a run directory is the same.
+        text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
+    except UnicodeDecodeError as e:
+        raise BfcSpecError(f"cannot read the spec ({e})", file=path, fix="give a readable UTF-8 YAML file") from e
+    raw = load_yaml_text(text, file=path)
     return LoadedSpec(spec=parse_spec(raw, file=path), path=path.resolve(), text=text)
 
 

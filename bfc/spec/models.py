@@ -12,6 +12,12 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
+    "MAX_BOUND",
+    "MAX_DT",
+    "MAX_EXCESS",
+    "MAX_RATE",
+    "MAX_SCALE",
+    "MIN_DT",
     "BarrierSpec",
     "BoundsFromRobot",
     "CalibrationSpec",
@@ -23,6 +29,23 @@ __all__ = [
     "QuadraticDelta",
     "Spec",
 ]
+
+
+# Caps on the numbers of a barrier, so that its reward is finite for any finite or infinite state. With every number
+# at its cap, one entry of one term is at most ~1e67 (exponential: weight * gamma * a * 2 exp(80) * dt, or
+# weight * a * b * 2 exp(80) * max_rate); the sum over entries and terms stays far below float64's 1.8e308.
+# bfc.barrier.compiled.Barrier.reward_bound computes the bound of a compiled barrier; float32 observations are
+# evaluated in float64 when that bound does not fit float32 (see there).
+MAX_SCALE = 1.0e6
+"""Largest delta.a, delta.b, gamma and weight."""
+MAX_RATE = 1.0e8
+"""Largest max_rate (the clip of ds/dt)."""
+MAX_BOUND = 1.0e9
+"""Largest magnitude of an explicit bound (and of a robot bounds' margin)."""
+MAX_EXCESS = 1.0e3
+"""Largest max_excess of the quadratic kernel (in range widths)."""
+MIN_DT, MAX_DT = 1.0e-6, 1.0e3
+"""Range of env.dt (seconds)."""
 
 
 class _Model(BaseModel):
@@ -46,7 +69,8 @@ class EnvSpec(_Model):
     )
     dt: float | None = Field(
         default=None,
-        gt=0,
+        ge=MIN_DT,
+        le=MAX_DT,
         description="Control period in seconds. Taken from the env (env.unwrapped.dt or .tau) when omitted.",
     )
 
@@ -63,6 +87,8 @@ class BoundsFromRobot(_Model):
     )
     margin: float = Field(
         default=0.0,
+        ge=-MAX_BOUND,
+        le=MAX_BOUND,
         description="Shrink each soft limit by this much (radians or metres) after soft_factor; negative widens.",
     )
 
@@ -76,14 +102,16 @@ ExplicitBounds = list[tuple[float, float]]
 class QuadraticDelta(_Model):
     """Parameters of the quadratic barrier."""
 
-    a: float = Field(gt=0, description="Scale delta_a of h_quad = sum da * (s - max) * (min - s).")
+    a: float = Field(gt=0, le=MAX_SCALE, description="Scale delta_a of h_quad = sum da * (s - max) * (min - s).")
 
 
 class ExponentialDelta(_Model):
     """Parameters of the exponential barrier."""
 
-    a: float = Field(gt=0, description="Scale delta_a of h_exp = sum da * (1 - exp(db (s - max)) - exp(db (min - s))).")
-    b: float = Field(gt=0, description="Steepness delta_b of the exponential barrier.")
+    a: float = Field(
+        gt=0, le=MAX_SCALE, description="Scale delta_a of h_exp = sum da * (1 - exp(db (s - max)) - exp(db (min - s)))."
+    )
+    b: float = Field(gt=0, le=MAX_SCALE, description="Steepness delta_b of the exponential barrier.")
 
 
 class CalibrationSpec(_Model):
@@ -114,8 +142,10 @@ class _BarrierCommon(_Model):
     bounds: BoundsFromRobot | ExplicitBounds = Field(
         description="{from: robot, soft_factor, margin}, or explicit [[min, max], ...] per entry (or one pair)."
     )
-    gamma: float = Field(default=1.0, gt=0, description="Weight gamma of h in r_BF = dh/dt + gamma * h(s).")
-    weight: float | Literal["auto"] = Field(
+    gamma: float = Field(
+        default=1.0, gt=0, le=MAX_SCALE, description="Weight gamma of h in r_BF = dh/dt + gamma * h(s)."
+    )
+    weight: Annotated[float, Field(ge=0, le=MAX_SCALE)] | Literal["auto"] = Field(
         default=1.0,
         description="Multiplies this term's r_BF before it is added; 'auto' measures it (see calibration) so the "
         "barrier's magnitude is a set fraction of the task reward's.",
@@ -134,6 +164,7 @@ class _BarrierCommon(_Model):
     max_rate: float = Field(
         default=1.0e4,
         gt=0,
+        le=MAX_RATE,
         description="Rates ds/dt are clipped to +/- max_rate before dh/dt, so infinite states give finite rewards.",
     )
     nominal_check: Literal["error", "warn", "ignore"] = Field(
@@ -190,6 +221,11 @@ class _BarrierCommon(_Model):
                 f"Input should be greater than or equal to 0 (got {value!r}) | fix: give a weight >= 0 (0 turns the "
                 "term off), or weight: auto"
             )
+        if not value <= MAX_SCALE:
+            raise ValueError(
+                f"Input should be less than or equal to {MAX_SCALE:.0f} (got {value!r}) | fix: give a weight <= "
+                f"{MAX_SCALE:.0f} (a larger one could make the reward infinite), or weight: auto"
+            )
         return float(value)
 
     @field_validator("bounds")
@@ -202,6 +238,11 @@ class _BarrierCommon(_Model):
                 if not lo < hi:
                     raise ValueError(
                         f"bounds[{i}] = [{lo}, {hi}]: min must be smaller than max | fix: swap or widen the pair"
+                    )
+                if max(abs(lo), abs(hi)) > MAX_BOUND:
+                    raise ValueError(
+                        f"bounds[{i}] = [{lo}, {hi}]: bounds must lie within +/- {MAX_BOUND:g} | fix: rescale the "
+                        "entry (or the observation), or bound it more tightly"
                     )
         return value
 
@@ -233,6 +274,7 @@ class QuadraticBarrierSpec(_BarrierCommon):
     max_excess: float = Field(
         default=10.0,
         gt=0,
+        le=MAX_EXCESS,
         description="The state is clipped to at most max_excess range widths outside the bounds before "
         "evaluation, so huge or infinite states give finite rewards.",
     )

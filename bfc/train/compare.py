@@ -19,10 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 from bfc.spec.load import load_spec
 from bfc.train.executor import Job, make_executor, train_command
+from bfc.train.rundir import write_json_atomic
 from bfc.train.variants import ALIASES, VARIANTS
 
 __all__ = ["RunRequest", "compare", "parse_seeds", "plan_runs"]

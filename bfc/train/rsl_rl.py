@@ -10,7 +10,6 @@ backend added for CPU ranks (:mod:`bfc.train.distributed`).
 from __future__ import annotations
 
 import copy
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -21,7 +20,7 @@ from bfc.compiler.compile import CompiledSpec
 from bfc.train import distributed
 from bfc.train.config import TrainerSpec
 from bfc.train.distributed import World
-from bfc.train.rundir import RunDir
+from bfc.train.rundir import RunDir, durable_save
 
 EVAL_SEED = 20_000
 """Seed of every periodic evaluation's reset (as :data:`bfc.evaluate.episode.EVAL_SEED` for SB3 runs)."""
@@ -118,13 +117,21 @@ def rsl_rl_config(trainer: TrainerSpec, file: str | Path | None = None) -> dict[
 
 
 def _save_checkpoint(runner: Any, path: Path, extra: dict[str, Any]) -> None:  # noqa: ANN401 - OnPolicyRunner
+    """Write the runner's state durably (temp file, fsync, rename; see :func:`bfc.train.rundir.durable_save`).
+
+    Raises:
+        BfcError: The disk is full (or another OSError); no temp file is left.
+    """
     import torch
 
     state = runner.alg.save() | {"iter": runner.current_learning_iteration} | extra
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(state, tmp)
-    os.replace(tmp, path)
+
+    def save(tmp: Path) -> None:
+        # Through a Python file: torch.save(path) reports a failed write as a RuntimeError, this as the OSError.
+        with tmp.open("wb") as f:
+            torch.save(state, f)
+
+    durable_save(path, save)
 
 
 def train_rsl_rl(
@@ -287,7 +294,8 @@ def _learn(
     extra = {"bfc_version": __version__, "spec_hash": compiled.resolved.content_hash()}
     done = 0  # completed iterations; rsl-rl leaves current_learning_iteration at the last index, not the count
     # Rank 0 picks the checkpoint and every rank loads that same file (learn() broadcasts rank 0's weights too).
-    latest = distributed.broadcast_from_main(run.latest_checkpoint() if world.is_main else None, world)
+    # The newest intact checkpoint: corrupt newer ones are set aside with a warning (RunDir.resume_checkpoint).
+    latest = distributed.broadcast_from_main(run.resume_checkpoint() if world.is_main else None, world)
     if latest is not None:
         step, path = latest
         state = torch.load(path, weights_only=True, map_location=device)
@@ -312,7 +320,9 @@ def _learn(
         gather_episodes()  # before the checkpoint, so a resume from it keeps exactly the rows up to it
         if world.is_main:
             state = extra | {"timesteps": step, "iterations_done": done}
+            run.unseal_checkpoint(step)
             _save_checkpoint(runner, run.checkpoint_path(step, suffix=".pt"), state)
+            run.seal_checkpoint(step, [run.checkpoint_path(step, suffix=".pt")])  # last: a resume trusts the hashes
             run.prune_checkpoints(keep=2)
             run.write_csv()
             run.update_info(timesteps_done=step, status="running")

@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 import time
 from pathlib import Path
 
 from bfc import __version__
-from bfc.compiler.compile import compile_spec
-from bfc.compiler.lock import write_json_atomic
+from bfc.compiler.compile import CompiledSpec, compile_spec
 from bfc.errors import BfcError
-from bfc.spec.load import load_spec, override_section
-from bfc.train.config import parse_trainer
+from bfc.spec.load import LoadedSpec, load_spec, override_section
+from bfc.train.config import TrainerSpec, parse_trainer
 from bfc.train.distributed import LaunchFailedError, World, check_world, in_worker, launch
-from bfc.train.rundir import RunDir, atomic_write_text, package_versions
+from bfc.train.rundir import RunDir, atomic_write_text, package_versions, write_json_atomic
 from bfc.train.variants import Variant, make_variant
 
 __all__ = ["default_run_dir", "train"]
@@ -40,6 +40,9 @@ def train(
 ) -> RunDir:
     """Train the spec's trainer on the spec's env, shaped or vanilla, into a run directory.
 
+    The process that writes the run directory (rank 0) holds its lock (:meth:`RunDir.hold`) from the checks to
+    the end, so a second ``bfc train`` into the same directory is refused instead of mixing its rows in.
+
     Args:
         spec: Spec path (its ``trainer:`` section says how to train).
         shaping: Add the barrier reward (None: as the spec's ``shaping:`` says; ignored when ``variant`` is given).
@@ -60,8 +63,9 @@ def train(
         The run directory.
 
     Raises:
-        BfcError: Bad spec or trainer section, ``out`` holds another run and ``resume`` is not set, or ``gpus``
-            does not fit the trainer (SB3, ``num_envs`` not divisible).
+        BfcError: Bad spec or trainer section, ``out`` holds another run and ``resume`` is not set, ``out`` is a
+            directory that is not a run directory, another process is writing ``out``, or ``gpus`` does not fit
+            the trainer (SB3, ``num_envs`` not divisible).
         LaunchFailedError: The torchrun re-launch exited with a non-zero code.
     """
     loaded = load_spec(spec)
@@ -94,78 +98,108 @@ def train(
         )
     compiled = compile_spec(chosen.loaded)
     run = RunDir(Path(out) if out else default_run_dir(compiled.resolved.env.id, Path(spec), chosen.name, seed))
-
-    if run.exists():
-        info = run.read_info()
-        # Ranks other than 0 leave the checks to the launcher and to rank 0: rank 0 may have written this
-        # run.json a moment ago. They only agree with rank 0 on whether the run is done already.
-        if world.is_main and not resume:
-            raise BfcError(
-                f"the directory already holds a run ({info.get('status')}, {info.get('timesteps_done', 0)} steps)",
-                file=run.root,
-                field="--out",
-                fix="pass --resume to continue it, or choose another --out",
-            )
-        if world.is_main and (info.get("spec_hash") != compiled.resolved.content_hash() or info.get("seed") != seed):
-            raise BfcError(
-                "--resume with a different spec or seed than the run was started with",
-                file=run.root,
-                fix="resume with the same spec, variant and seed, or start a new run",
-            )
-        if info.get("status") == "finished" and info.get("timesteps_done", 0) >= timesteps:
-            return run
+    if world.is_main:
+        run.check_usable()  # a user's own directory is refused before anything is written into it
     if launcher:
-        # The checks above ran here once, so a user error is one message (exit 2), not one per rank.
+        # The checks run here once, so a user error is one message (exit 2), not one per rank; the workers' rank 0
+        # takes the lock for the training itself.
+        with run.hold():
+            done = _already_done(run, world, compiled, seed, timesteps, resume)
+        if done:
+            return run
         args = _worker_args(spec, chosen.name, seed, timesteps, run.root, resume, gpus)
         args += (["--backend", backend] if backend else []) + (["--device", device] if device else [])
         code = launch(gpus, args)
         if code != 0:
             raise LaunchFailedError(code)
         return run
-    # Rank 0 alone writes run.json (and everything else in the run directory).
-    if world.is_main and run.exists():
-        run.update_info(timesteps=timesteps, status="running", world_size=world.size)
-    elif world.is_main:
-        run.root.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(run.spec, chosen.loaded.text)
-        write_json_atomic(run.lock, compiled.resolved.lock())
-        run.write_info(
-            {
-                "run_id": run.root.name,
-                "bfc_version": __version__,
-                "spec_file": str(loaded.path),
-                "spec_hash": compiled.resolved.content_hash(),
-                "env_id": compiled.resolved.env.id,
-                "variant": chosen.name,
-                "shaping": chosen.shaping,
-                "seed": seed,
-                "timesteps": timesteps,
-                "trainer": trainer.model_dump(mode="json"),
-                "versions": package_versions(),
-                "started_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                "status": "running",
-                "timesteps_done": 0,
-                "world_size": world.size,
-            }
-        )
-    if trainer.algo.startswith("sb3."):
-        from bfc.train.sb3 import train_sb3
+    # Rank 0 alone writes the run directory, so it alone holds the lock; the other ranks only read run.json.
+    with run.hold() if world.is_main else contextlib.nullcontext():
+        if _already_done(run, world, compiled, seed, timesteps, resume):
+            return run
+        if world.is_main:
+            _open_run(run, world, loaded, chosen, compiled, trainer, seed, timesteps)
+        if trainer.algo.startswith("sb3."):
+            from bfc.train.sb3 import train_sb3
 
-        final = train_sb3(compiled, trainer, run, chosen.shaping, seed, timesteps)
-    else:
-        from bfc.train.rsl_rl import train_rsl_rl
+            final = train_sb3(compiled, trainer, run, chosen.shaping, seed, timesteps)
+        else:
+            from bfc.train.rsl_rl import train_rsl_rl
 
-        final = train_rsl_rl(compiled, trainer, run, chosen.shaping, seed, timesteps)
-    if not world.is_main:
-        return run
-    info = run.read_info()  # the trainers add their wall time to run.json at every checkpoint
-    run.update_info(
-        status="finished",
-        timesteps_done=max(int(info.get("timesteps_done", 0)), timesteps),
-        final_model=str(final.relative_to(run.root)),
-        finished_at=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-    )
+            final = train_rsl_rl(compiled, trainer, run, chosen.shaping, seed, timesteps)
+        if world.is_main:
+            info = run.read_info()  # the trainers add their wall time to run.json at every checkpoint
+            run.update_info(
+                status="finished",
+                timesteps_done=max(int(info.get("timesteps_done", 0)), timesteps),
+                final_model=str(final.relative_to(run.root)),
+                finished_at=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            )
     return run
+
+
+def _already_done(run: RunDir, world: World, compiled: CompiledSpec, seed: int, timesteps: int, resume: bool) -> bool:
+    """Check an existing run against the request; True when it is finished with at least ``timesteps`` steps.
+
+    Raises:
+        BfcError: The directory holds a run and ``resume`` is not set, or the run has another spec or seed.
+    """
+    if not run.exists():
+        return False
+    info = run.read_info()  # its status checked against the files: a finished run without final policy resumes
+    # Ranks other than 0 leave the checks to the launcher and to rank 0: rank 0 may have written this
+    # run.json a moment ago. They only agree with rank 0 on whether the run is done already.
+    if world.is_main and not resume:
+        raise BfcError(
+            f"the directory already holds a run ({info.get('status')}, {info.get('timesteps_done', 0)} steps)",
+            file=run.root,
+            field="--out",
+            fix="pass --resume to continue it, or choose another --out",
+        )
+    if world.is_main and (info.get("spec_hash") != compiled.resolved.content_hash() or info.get("seed") != seed):
+        raise BfcError(
+            "--resume with a different spec or seed than the run was started with",
+            file=run.root,
+            fix="resume with the same spec, variant and seed, or start a new run",
+        )
+    return info.get("status") == "finished" and info.get("timesteps_done", 0) >= timesteps
+
+
+def _open_run(
+    run: RunDir,
+    world: World,
+    loaded: LoadedSpec,
+    chosen: Variant,
+    compiled: CompiledSpec,
+    trainer: TrainerSpec,
+    seed: int,
+    timesteps: int,
+) -> None:
+    """Mark a resumed run as running, or write a new run's spec.yaml, lock.json and run.json (rank 0 only)."""
+    if run.exists():
+        run.update_info(timesteps=timesteps, status="running", world_size=world.size)
+        return
+    atomic_write_text(run.spec, chosen.loaded.text)
+    write_json_atomic(run.lock, compiled.resolved.lock())
+    run.write_info(
+        {
+            "run_id": run.root.name,
+            "bfc_version": __version__,
+            "spec_file": str(loaded.path),
+            "spec_hash": compiled.resolved.content_hash(),
+            "env_id": compiled.resolved.env.id,
+            "variant": chosen.name,
+            "shaping": chosen.shaping,
+            "seed": seed,
+            "timesteps": timesteps,
+            "trainer": trainer.model_dump(mode="json"),
+            "versions": package_versions(),
+            "started_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "status": "running",
+            "timesteps_done": 0,
+            "world_size": world.size,
+        }
+    )
 
 
 def _worker_args(

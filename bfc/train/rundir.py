@@ -11,34 +11,140 @@ Files (relative to the run directory):
   steps (``timesteps`` is the step count of the policy evaluated; same fields as ``bfc evaluate``'s rows);
 - ``tb/``: TensorBoard events;
 - ``checkpoints/``: ``ckpt_<step>_steps.zip`` (+ ``.buffer.pkl`` replay buffer) for SB3, ``ckpt_<step>_steps.pt``
-  for rsl-rl; written atomically (temp + rename), the newest two kept;
-- ``final/model.zip``: the final policy (``model.pt`` for rsl-rl).
+  for rsl-rl; the newest two kept, their SHA-256 in run.json's ``checkpoint_sha256`` (written after them);
+- ``final/model.zip``: the final policy (``model.pt`` for rsl-rl);
+- ``.bfc-run.lock``: held (flock) by the one process writing the directory; holds its PID, host and start time.
+
+Safety (what "never lose or mix data" means here):
+
+- One writer: ``bfc train`` holds :meth:`RunDir.hold` from before its first write to its last; a second
+  ``bfc train --resume`` into the directory is refused (naming the holder's PID) instead of appending duplicates.
+- Only run directories are written: an existing directory without run.json is used only when it is empty (or holds
+  only what :mod:`bfc.train.executor` puts there before the run starts), see :meth:`RunDir.check_usable`.
+- Durable files: every file is written to a temp file, fsynced, renamed over the old one, and the directory fsynced;
+  episode rows are appended and fsynced, and a failed append is cut back so no torn row is left for the next one
+  to glue onto. A write that fails (disk full) is a :class:`BfcError` and leaves no temp file behind.
+- Verified checkpoints: a resume hashes the newest checkpoint against run.json's ``checkpoint_sha256`` (one
+  without a hash, from an older bfc or cut short, must at least be an intact zip); a corrupt one is renamed
+  ``*.corrupt``, a warning goes to stderr (train.log) and run.json's ``warnings``, and the previous one is used.
+- Checked status: run.json saying ``finished`` while its final policy is missing reads as ``interrupted``
+  (:meth:`RunDir.effective_status`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import errno
+import hashlib
 import importlib.metadata
+import io
 import json
 import math
 import os
 import platform
 import re
+import socket
+import sys
 import tempfile
-from collections.abc import Iterable
+import time
+import zipfile
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 
-__all__ = ["RunDir", "package_versions"]
+__all__ = [
+    "EXECUTOR_FILES",
+    "LOCK_NAME",
+    "RunDir",
+    "atomic_write_text",
+    "durable_save",
+    "package_versions",
+    "write_json_atomic",
+]
 
 _VERSIONED = (
     "bfc", "torch", "numpy", "gymnasium", "mujoco", "stable-baselines3", "rsl-rl-lib", "pydantic", "tensordict",
 )  # fmt: skip
 _CKPT = re.compile(r"^ckpt_(\d+)_steps\.(zip|pt)$")
+LOCK_NAME = ".bfc-run.lock"
+"""The run directory's lock file (see :meth:`RunDir.hold`)."""
+EXECUTOR_FILES = frozenset({"train.log", "ray_worker.pid"})
+"""What :mod:`bfc.train.executor` writes into a run directory before ``bfc train`` starts (its log and PID_FILE)."""
+_FULL = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG}
+_NO_DIR_FSYNC = {errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EBADF}
+_HASH_CHUNK = 1 << 20
+
+
+# --------------------------------------------------------------------------------------------- durable writes
+
+
+def _write_error(path: Path, error: OSError) -> BfcError:
+    """A failed write of a run file as a user error (disk full, read-only, no permission)."""
+    reason = error.strerror or type(error).__name__
+    if error.errno in _FULL:
+        return BfcError(
+            f"the disk is full: cannot write {path.name} ({reason}); nothing half-written was kept",
+            file=path,
+            fix="free disk space there (old runs, checkpoints), then rerun the same command with --resume",
+        )
+    return BfcError(
+        f"cannot write {path.name} ({reason})",
+        file=path,
+        fix="check that the run directory is on a writable disk and yours to write, then rerun with --resume",
+    )
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """``os.write`` until every byte is written (a write may be short)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _fsync_dir(directory: Path) -> None:
+    """Make a rename in ``directory`` durable (some filesystems cannot fsync a directory: then nothing to do)."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError as e:
+        if e.errno not in _NO_DIR_FSYNC:
+            raise _write_error(directory, e) from e
+    finally:
+        os.close(fd)
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to a temp file beside ``path``, fsync it, rename it over ``path``, fsync the directory.
+
+    Raises:
+        BfcError: The write failed (disk full, ...); the temp file is removed and ``path`` is unchanged.
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as e:
+        raise _write_error(path, e) from e
+    try:
+        try:
+            _write_all(fd, data)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise _write_error(path, e) from e
+        raise
+    _fsync_dir(path.parent)
 
 
 def package_versions() -> dict[str, str]:
@@ -53,29 +159,84 @@ def package_versions() -> dict[str, str]:
 
 
 def atomic_write_text(path: Path, text: str) -> None:
-    """Write text to a temp file beside ``path``, then rename it over ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    """Write text durably and atomically (see :func:`atomic_write_bytes`)."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def write_json_atomic(path: Path, data: Any) -> None:  # noqa: ANN401 - any JSON value
+    """Write JSON (indented, as :func:`bfc.compiler.lock.write_json_atomic`) durably and atomically."""
+    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+
+
+def durable_save(path: Path, save: Callable[[Path], None]) -> None:
+    """Let ``save`` write a temp file beside ``path``; fsync it, rename it over ``path``, fsync the directory.
+
+    For files a library writes itself (SB3's ``model.save``, ``torch.save``), which would otherwise be written in
+    place (a kill leaves half a file) and left in the page cache (a power cut can leave a short file after rename).
+
+    Raises:
+        BfcError: Writing failed with an OSError (disk full, ...); the temp file is removed, ``path`` unchanged.
+    """
+    tmp = path.with_name(f".{path.name}.tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        save(tmp)
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise _write_error(path, e) from e
         raise
+    _fsync_dir(path.parent)
 
 
 def _append_jsonl(path: Path, rows: Iterable[dict[str, Any]]) -> None:
-    rows = list(rows)
-    if not rows:
+    """Append rows (one JSON object a line) and fsync; a failed append is cut back to the old end of the file."""
+    # NaN (no velocity, no energy meter) becomes null: strict JSON readers reject NaN.
+    lines = [json.dumps({k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()})
+             for row in rows]  # fmt: skip
+    if not lines:
         return
-    with path.open("a", encoding="utf-8") as f:
-        for row in rows:
-            # NaN (no velocity, no energy meter) becomes null: strict JSON readers reject NaN.
-            clean = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
-            f.write(json.dumps(clean) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+    data = ("\n".join(lines) + "\n").encode("utf-8")
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
+    except OSError as e:
+        raise _write_error(path, e) from e
+    try:
+        end = os.fstat(fd).st_size
+        try:
+            if end and os.pread(fd, 1, end - 1) != b"\n":
+                data = b"\n" + data  # a row torn by a kill: end it, so that it does not swallow the first new row
+            _write_all(fd, data)
+            os.fsync(fd)
+        except OSError as e:
+            # A torn row would swallow the next append's first row (they would share a line): cut it off.
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, end)
+            raise _write_error(path, e) from e
+    finally:
+        os.close(fd)
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as f:
+        while chunk := f.read(_HASH_CHUNK):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def _nonempty_file(path: Path) -> bool:
+    try:
+        return path.is_file() and path.stat().st_size > 0
+    except OSError:
+        return False
 
 
 def _read_jsonl(path: Path) -> list[dict[str, Any]]:
@@ -144,16 +305,17 @@ class RunDir:
         """The final SB3 policy."""
         return self.root / "final" / "model.zip"
 
+    @property
+    def lock_file(self) -> Path:
+        """The lock held by the process writing the run (see :meth:`hold`)."""
+        return self.root / LOCK_NAME
+
     def exists(self) -> bool:
         """Whether the run was started (it has a run.json)."""
         return self.info.is_file()
 
-    def read_info(self) -> dict[str, Any]:
-        """Read run.json.
-
-        Raises:
-            BfcError: Not a run directory.
-        """
+    def _read_recorded(self) -> dict[str, Any]:
+        """run.json as written (no cross-checks): what updates start from."""
         try:
             return json.loads(self.info.read_text(encoding="utf-8"))
         except (OSError, ValueError) as e:
@@ -163,20 +325,140 @@ class RunDir:
                 fix="give a directory written by `bfc train` (runs/... or --out)",
             ) from e
 
+    def read_info(self) -> dict[str, Any]:
+        """Read run.json, its ``status`` checked against the files (:meth:`effective_status`).
+
+        When the files contradict run.json, ``status`` is the effective one and ``status_recorded`` /
+        ``status_note`` say what run.json said and why it was not believed.
+
+        Raises:
+            BfcError: Not a run directory.
+        """
+        info = self._read_recorded()
+        status = self.effective_status(info)
+        if status != info.get("status"):
+            note = f"run.json says {info.get('status')}, but its final policy {info.get('final_model')} is missing"
+            info = info | {"status": status, "status_recorded": info.get("status"), "status_note": note}
+        return info
+
+    def effective_status(self, info: dict[str, Any]) -> str | None:
+        """run.json's ``status``, except ``interrupted`` for a ``finished`` run whose final policy file is missing.
+
+        ``finished`` is written after the final policy, so a missing (or empty) one means the directory was
+        damaged or copied in part; a resume writes it again.
+        """
+        status = info.get("status")
+        final = info.get("final_model")
+        if status == "finished" and isinstance(final, str) and not _nonempty_file(self.root / final):
+            return "interrupted"
+        return status
+
     def write_info(self, info: dict[str, Any]) -> None:
-        """Write run.json atomically."""
+        """Write run.json atomically and durably."""
         write_json_atomic(self.info, info)
 
     def update_info(self, **changes: Any) -> dict[str, Any]:  # noqa: ANN401
         """Merge ``changes`` into run.json."""
-        info = self.read_info() | changes
+        info = self._read_recorded() | changes
         self.write_info(info)
         return info
 
     def add_wall_time(self, seconds: float) -> None:
         """Add training seconds to run.json's ``wall_time_s`` (called at every checkpoint, so kills lose little)."""
-        info = self.read_info()
+        info = self._read_recorded()
         self.write_info(info | {"wall_time_s": float(info.get("wall_time_s", 0.0)) + seconds})
+
+    def warn(self, message: str) -> None:
+        """Print a warning on stderr (train.log under ``bfc compare``) and append it to run.json's ``warnings``."""
+        print(f"warning: {self.root}: {message}", file=sys.stderr, flush=True)
+        if self.exists():
+            info = self._read_recorded()
+            entry = {"time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "message": message}
+            self.write_info(info | {"warnings": [*info.get("warnings", []), entry]})
+
+    # ----------------------------------------------------------------------------------- one writer, runs only
+
+    def check_usable(self) -> None:
+        """Refuse a ``--out`` that exists and is not a run directory, before anything is written there.
+
+        Usable: a missing or empty directory, a run directory (run.json), one whose start was cut short (it has
+        the lock file, created before anything else), or one holding only :data:`EXECUTOR_FILES`.
+
+        Raises:
+            BfcError: ``root`` is a file, or a directory with other files (a user's directory: bfc would
+                overwrite spec.yaml and final/ there, and resume from a stray checkpoint).
+        """
+        if not self.root.exists() and not self.root.is_symlink():
+            return
+        if not self.root.is_dir():
+            raise BfcError(
+                "--out exists and is not a directory",
+                file=self.root,
+                field="--out",
+                fix="give a new or empty directory (or a run directory with --resume)",
+            )
+        if self.exists():
+            return
+        try:
+            names = sorted(p.name for p in self.root.iterdir())
+        except OSError as e:
+            raise BfcError(f"cannot list --out ({e.strerror})", file=self.root, field="--out") from e
+        foreign = [n for n in names if n not in EXECUTOR_FILES and n != LOCK_NAME]
+        if foreign and LOCK_NAME not in names:
+            shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
+            raise BfcError(
+                f"--out is an existing directory that is not a bfc run directory (no run.json; it holds {shown})",
+                file=self.root,
+                field="--out",
+                fix="choose a new or empty directory: bfc writes spec.yaml, run.json, checkpoints/ and final/ there",
+            )
+
+    def lock_holder(self) -> str:
+        """Who holds the lock, as its lock file says (``PID 123 on host since ...``), for messages."""
+        try:
+            holder = json.loads(self.lock_file.read_text(encoding="utf-8"))
+            return f"PID {int(holder['pid'])} on {holder.get('host', '?')} since {holder.get('since', '?')}"
+        except (OSError, ValueError, KeyError, TypeError):
+            return "PID unknown (the lock file names none yet)"
+
+    @contextlib.contextmanager
+    def hold(self) -> Iterator[None]:
+        """Hold the run directory's exclusive lock (created with the directory) while the body writes it.
+
+        The lock is an flock on :data:`LOCK_NAME`: the kernel drops it when the holder exits, however it exits
+        (a kill -9 leaves no stale lock). The holder's PID, host and start time are written into the file.
+
+        Raises:
+            BfcError: Another process holds it (named by PID), or it cannot be created.
+        """
+        from filelock import FileLock, Timeout
+
+        def note_holder(fd: int) -> None:
+            holder = {"pid": os.getpid(), "host": socket.gethostname(), "since": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, (json.dumps(holder) + "\n").encode("utf-8"), 0)
+
+        lock = FileLock(self.lock_file, timeout=0, thread_local=False, on_acquired=note_holder)
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            lock.acquire()
+        except Timeout:
+            raise BfcError(
+                f"another process is writing this run directory ({self.lock_holder()})",
+                file=self.root,
+                field="--out",
+                fix="wait for it to end (or stop it) before resuming, or give another --out for a new run",
+            ) from None
+        except OSError as e:
+            raise BfcError(
+                f"cannot lock the run directory ({e.strerror or e})",
+                file=self.lock_file,
+                fix="use a directory on a local disk or a filesystem with flock (bfc allows one writer per run)",
+            ) from e
+        try:
+            yield
+        finally:
+            lock.release()
 
     @property
     def evals_jsonl(self) -> Path:
@@ -215,12 +497,11 @@ class RunDir:
         columns: list[str] = []
         for row in rows:
             columns += [k for k in row if k not in columns]
-        fd, tmp = tempfile.mkstemp(prefix=".episodes.csv.", suffix=".tmp", dir=self.root)
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-            writer = csv.DictWriter(f, fieldnames=columns)
-            writer.writeheader()
-            writer.writerows(rows)
-        os.replace(tmp, self.episodes_csv)
+        text = io.StringIO(newline="")
+        writer = csv.DictWriter(text, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+        atomic_write_text(self.episodes_csv, text.getvalue())
 
     def checkpoint_path(self, step: int, suffix: str = ".zip") -> Path:
         """``checkpoints/ckpt_<step>_steps.zip`` (SB3) or ``.pt`` (rsl-rl)."""
@@ -232,6 +513,86 @@ class RunDir:
             return None
         found = [(int(m.group(1)), p) for p in self.checkpoints.iterdir() if (m := _CKPT.search(p.name))]
         return max(found) if found else None
+
+    def _recorded_hashes(self) -> dict[str, str]:
+        """run.json's ``checkpoint_sha256``: file name -> SHA-256 of each checkpoint file, written after the file."""
+        try:
+            hashes = self._read_recorded().get("checkpoint_sha256")
+        except BfcError:
+            return {}
+        return dict(hashes) if isinstance(hashes, dict) else {}
+
+    def unseal_checkpoint(self, step: int) -> None:
+        """Forget checkpoint ``step``'s hashes before its files are written again (stale ones would not match)."""
+        hashes = self._recorded_hashes()
+        kept = {name: digest for name, digest in hashes.items() if not name.startswith(f"ckpt_{step}_steps.")}
+        if kept != hashes:
+            self.update_info(checkpoint_sha256=kept)
+
+    def seal_checkpoint(self, step: int, files: Iterable[Path]) -> None:
+        """Record the SHA-256 of the checkpoint's files in run.json, after they are written (a resume checks them).
+
+        Hashes of files that no longer exist (pruned checkpoints) are dropped at the same time.
+
+        Raises:
+            BfcError: run.json cannot be written (disk full, ...).
+        """
+        hashes = {
+            name: digest for name, digest in self._recorded_hashes().items() if (self.checkpoints / name).is_file()
+        }
+        self.update_info(checkpoint_sha256=hashes | {path.name: _sha256(path) for path in files})
+
+    def _checkpoint_problem(self, step: int, path: Path) -> str | None:
+        """Why the checkpoint cannot be loaded (None when it is intact)."""
+        hashes = {name: digest for name, digest in self._recorded_hashes().items()
+                  if name.startswith(f"ckpt_{step}_steps.")}  # fmt: skip
+        if path.name in hashes:
+            for name, digest in sorted(hashes.items()):
+                file = self.checkpoints / name
+                if not file.is_file():
+                    return f"{name} is missing"
+                if _sha256(file) != digest:
+                    return f"{name} does not match its SHA-256 in run.json (truncated or changed since written)"
+            return None
+        # No hash (an older bfc, or a kill between the file and run.json's update): the zip must at least be intact.
+        try:
+            with zipfile.ZipFile(path) as archive:
+                bad = archive.testzip()
+        except (OSError, zipfile.BadZipFile, EOFError, ValueError) as e:
+            return f"not a readable zip ({e})"
+        return None if bad is None else f"member {bad} fails its CRC check"
+
+    def _set_aside(self, step: int) -> None:
+        """Rename every file of checkpoint ``step`` to ``*.corrupt`` (kept for inspection, never loaded)."""
+        for file in self.checkpoints.glob(f"ckpt_{step}_steps.*"):
+            if not file.name.endswith(".corrupt"):
+                os.replace(file, file.with_name(file.name + ".corrupt"))
+
+    def resume_checkpoint(self) -> tuple[int, Path] | None:
+        """The newest intact checkpoint, setting corrupt newer ones aside with a warning (:meth:`warn`).
+
+        Returns:
+            ``(step, path)``, or None when there is no checkpoint.
+
+        Raises:
+            BfcError: There are checkpoints, and every one of them is corrupt.
+        """
+        problems = []
+        while (latest := self.latest_checkpoint()) is not None:
+            step, path = latest
+            problem = self._checkpoint_problem(step, path)
+            if problem is None:
+                return step, path
+            self._set_aside(step)
+            problems.append(f"{path.name}: {problem}")
+            self.warn(f"checkpoint {path.name} is corrupt ({problem}); set aside as *.corrupt, trying an older one")
+        if problems:
+            raise BfcError(
+                f"every checkpoint of the run is corrupt ({'; '.join(problems)})",
+                file=self.checkpoints,
+                fix="start a new run with another --out (or move this run's checkpoints/ away to train it anew)",
+            )
+        return None
 
     def prune_checkpoints(self, keep: int = 2) -> None:
         """Delete all but the ``keep`` newest checkpoints (and their companions)."""

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -14,7 +13,7 @@ from bfc.compiler.compile import CompiledSpec
 from bfc.errors import BfcError
 from bfc.train.config import TrainerSpec
 from bfc.train.progress import TrainingProgress
-from bfc.train.rundir import RunDir
+from bfc.train.rundir import RunDir, durable_save
 
 __all__ = ["train_sb3"]
 
@@ -45,11 +44,12 @@ def _metered_env(compiled: CompiledSpec, shaping: bool) -> Any:  # noqa: ANN401
 
 
 def _save_atomic(save: Any, path: Path) -> None:  # noqa: ANN401 - a callable writing to a path
-    """Let SB3 write to a temp name in the same directory, then rename (SB3 itself writes in place)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    save(tmp)
-    os.replace(tmp, path)
+    """Let SB3 write to a temp name in the same directory, fsync, then rename (SB3 itself writes in place).
+
+    Raises:
+        BfcError: The disk is full (or another OSError); no temp file is left.
+    """
+    durable_save(path, save)
 
 
 def _callback(
@@ -121,9 +121,13 @@ def _callback(
         def checkpoint(self) -> None:
             step = int(self.num_timesteps)
             path = run.checkpoint_path(step)
+            run.unseal_checkpoint(step)
             _save_atomic(self.model.save, path)
+            files = [path]
             if hasattr(self.model, "replay_buffer") and self.model.replay_buffer is not None:
-                _save_atomic(self.model.save_replay_buffer, path.with_suffix(".buffer.pkl"))
+                files.append(path.with_suffix(".buffer.pkl"))
+                _save_atomic(self.model.save_replay_buffer, files[-1])
+            run.seal_checkpoint(step, files)  # last: a resume trusts the checkpoint only with its hashes
             run.prune_checkpoints(keep=2)
             run.write_csv()
             run.update_info(timesteps_done=step, last_checkpoint=path.name, status="running")
@@ -154,7 +158,7 @@ def train_sb3(
             field="trainer.algo",
             fix="use sb3.ppo for discrete actions",
         )
-    latest = run.latest_checkpoint()
+    latest = run.resume_checkpoint()  # the newest intact one; corrupt newer ones are set aside with a warning
     if latest is not None:
         step, path = latest
         # SB3's own loader unpickles: only ever for --resume of one's own run (evaluation loads weights only).

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import pytest
 import yaml
 
 from bfc.errors import BfcError
-from bfc.spec.load import load_spec
+from bfc.spec.load import LoadedSpec, load_spec, parse_spec
 from bfc.train.executor import Executor, JobResult
 from bfc.train.sweep import grid_points, parse_param, point_name, point_spec, sweep
 
@@ -37,9 +38,10 @@ def _cartpole(tmp_path: Path, trainer: dict | None = None) -> Path:
     return _write_spec(tmp_path / "specs" / "cartpole.yaml", raw)
 
 
-def _two_barriers(tmp_path: Path) -> Path:
+def _two_barriers(tmp_path: Path, aliased: bool = False) -> Path:
     raw = yaml.safe_load((REPO / "specs/cartpole/exponential.yaml").read_text(encoding="utf-8"))
-    second = dict(raw["barriers"][0], name="cart_position", indices=[0], velocity_indices=[1], bounds=[[-2.4, 2.4]])
+    first = raw["barriers"][0] if aliased else copy.deepcopy(raw["barriers"][0])  # shared: dumped as YAML aliases
+    second = dict(first, name="cart_position", indices=[0], velocity_indices=[1], bounds=[[-2.4, 2.4]])
     raw["barriers"].append(second)
     return _write_spec(tmp_path / "two.yaml", raw)
 
@@ -187,9 +189,13 @@ def test_tiny_sweep_on_cartpole(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
 
 
 def test_point_spec_breaks_yaml_aliases(tmp_path: Path) -> None:
-    spec = _two_barriers(tmp_path)  # the second barrier's delta is written as a YAML alias of the first's
-    assert "*id" in spec.read_text(encoding="utf-8")
-    point = point_spec(load_spec(spec), {"barriers.1.delta.a": 0.3})
+    spec = _two_barriers(tmp_path, aliased=True)  # the second barrier's delta is written as a YAML alias of the first's
+    text = spec.read_text(encoding="utf-8")
+    assert "*id" in text
+    with pytest.raises(BfcError, match="aliases are not allowed"):
+        load_spec(spec)  # spec files with aliases are refused (an alias bomb expands a few bytes into gigabytes) ...
+    loaded = LoadedSpec(spec=parse_spec(yaml.safe_load(text)), path=spec, text=text)  # ... a LoadedSpec made in code
+    point = point_spec(loaded, {"barriers.1.delta.a": 0.3})
     assert [b.delta.a for b in point.spec.barriers] == [1.0, 0.3]
     assert "*id" not in point.text
 
