@@ -19,7 +19,7 @@ from bfc.compiler.probe import Trajectory, record_trajectory
 from bfc.compiler.resolved import Calibration, ResolvedBarrier
 from bfc.compiler.terms import compile_terms
 from bfc.errors import BfcSpecError
-from bfc.spec.models import BarrierSpec, CalibrationSpec, EnvSpec
+from bfc.spec.models import MAX_SCALE, BarrierSpec, CalibrationSpec, EnvSpec
 
 __all__ = ["calibrate_weights", "term_magnitude"]
 
@@ -86,6 +86,14 @@ def calibrate_weights(
                 fix="give a number for weight, or check the bounds and delta (a term that is always 0 shapes nothing)",
             )
         weight = settings.target * task / magnitude
+        if not weight <= MAX_SCALE:  # the spec's cap on a written weight: keeps every reward finite
+            raise BfcSpecError(
+                f"weight: auto would set barrier '{barrier.name}' to weight {weight:.3g}, above the cap {MAX_SCALE:g} "
+                f"(its mean |r_BF| under the probe is only {magnitude:.3g} against the task's {task:.3g})",
+                file=file,
+                field=where,
+                fix="give a number for weight, or a larger delta.a so the barrier is not nearly 0 everywhere",
+            )
         record = Calibration(
             target=settings.target,
             steps=trajectory.steps,

@@ -19,6 +19,7 @@ from bfc.errors import BfcError, BfcSpecError
 from bfc.robot import NOMINAL_POSE_FIX, JointLimits, RobotDescription, load_robot, nominal_position
 from bfc.spec.load import LoadedSpec
 from bfc.spec.models import (
+    MAX_BOUND,
     BarrierSpec,
     BoundsFromRobot,
     CustomBarrierSpec,
@@ -227,6 +228,14 @@ def _with_bounds(
                 lower, upper = joint.soft_limits(bounds.soft_factor, bounds.margin)
             except BfcError as e:
                 problems.add(f"{where}.bounds", e.message, e.fix or "reduce the margin")
+                return None
+            if not (abs(lower) <= MAX_BOUND and abs(upper) <= MAX_BOUND):
+                problems.add(
+                    f"{where}.bounds",
+                    f"joint '{joint.name}' of {robot_label} has limits [{lower:.4g}, {upper:.4g}], beyond the +/- "
+                    f"{MAX_BOUND:g} a barrier allows (its reward would not stay finite)",
+                    "give explicit bounds for this joint, or leave it out of 'joints'",
+                )
                 return None
             provenance = BoundProvenance(
                 source="robot",

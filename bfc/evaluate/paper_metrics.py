@@ -94,8 +94,9 @@ def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: st
     grids: dict[str, tuple[np.ndarray, np.ndarray, list[float]]] = {}
     for variant, runs in stabilise.items():
         angles = [round(float(a), 6) for a in runs[0]["angles"]] if runs else []
-        ok = np.asarray([[bool(x) for x in r["stabilised"]] for r in runs], dtype=bool).reshape(len(runs), -1)
-        energy = np.asarray([[float(e) for e in r["energy_abs"]] for r in runs]).reshape(len(runs), -1)
+        width = len(angles)  # a variant with no evaluated run has a [0, 0] grid (reshape(0, -1) is ambiguous)
+        ok = np.asarray([[bool(x) for x in r["stabilised"]] for r in runs], dtype=bool).reshape(len(runs), width)
+        energy = np.asarray([[float(e) for e in r["energy_abs"]] for r in runs]).reshape(len(runs), width)
         grids[variant] = (ok, energy, angles)
     out: dict[str, Any] = {}
     ref_ok, ref_energy, ref_angles = grids.get(reference, (np.zeros((0, 0), bool), np.zeros((0, 0)), []))

@@ -147,7 +147,10 @@ def _table_row(s: dict[str, Any], v: str, fields: list[str]) -> str:
                      _fmt_interval(legacy) if legacy["n"] and legacy["reference_n"] else "–")  # fmt: skip
     elif mode == "stabilise":
         st = s["paper"]["stabilised_starts"].get(v)
-        cells.append(f"{st['stabilised']}/{st['starts']} = {st['fraction']:.0%} ({st['runs']})" if st else "–")
+        if st and st["starts"]:
+            cells.append(f"{st['stabilised']}/{st['starts']} = {st['fraction']:.0%} ({st['runs']})")
+        else:
+            cells.append("– (no evaluated run)")
     cells += [_time_cell(s, v, f) for f in s["targets"]]
     cells += [_fmt_spread(row["eval"][f]) for f in fields]
     return "| " + " | ".join(cells) + " |"

@@ -274,3 +274,11 @@ def test_bfc_compile_of_a_bad_calibration_is_a_user_error(tmp_path):
     assert result.exit_code == 2, result.output
     assert "Traceback" not in result.output
     assert result.stderr.startswith("error: ") and "field 'barriers.0.calibration'" in result.stderr
+
+
+def test_a_calibrated_weight_above_the_cap_is_refused(tmp_path, monkeypatch):
+    import bfc.compiler.calibrate as calibrate
+
+    monkeypatch.setattr(calibrate, "term_magnitude", lambda *args: 1e-12)  # a barrier that is nearly 0 everywhere
+    error = spec_error(write_spec(tmp_path, cartpole(weight="auto")))
+    assert error.field == "barriers.0.weight" and "above the cap" in error.message

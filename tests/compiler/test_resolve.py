@@ -234,8 +234,9 @@ def test_loaded_spec_is_not_mutated_by_resolution():
 
 def test_a_nominal_on_a_bound_is_refused_as_inspect_shows_it(tmp_path):
     # Walker2d-v5's thigh and leg joints start at 0, their upper limit: `bfc inspect bounds` shows "on bound".
-    data = {"env": "Walker2d-v5", "robot": "env", "barriers": [{"name": "j", "type": "quadratic", "joints": ["thigh_joint"],
-            "bounds": {"from": "robot"}, "delta": {"a": 1.0}}]}  # fmt: skip
+    barrier = {"name": "j", "type": "quadratic", "joints": ["thigh_joint"], "bounds": {"from": "robot"},
+               "delta": {"a": 1.0}}  # fmt: skip
+    data = {"env": "Walker2d-v5", "robot": "env", "barriers": [barrier]}
     with pytest.raises(BfcSpecError, match=r"thigh_joint = 0 on a bound of \[-2.618, 0\]") as err:
         compile_spec(write_spec(tmp_path, data))
     assert "negative margin" in err.value.fix and "(0, 1]" in err.value.fix
