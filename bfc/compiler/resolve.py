@@ -149,7 +149,8 @@ def _joint_entries(
             f"{where}.joints",
             f"joints {missing} of {robot_label} are not in the observation of env {info.env_id!r} "
             f"(observed joints: {sorted(info.joints) or 'none'})",
-            "constrain only observed joints, or use 'indices'",
+            "constrain only observed joints, or give their observation indices with the robot's joint for each: "
+            "indices: [...] and bounds: {from: robot, joints: [...]}",
         )
         return None
     rows = []
@@ -172,6 +173,22 @@ def _joint_entries(
             )
         )
     return rows
+
+
+def _named_robot_joints(
+    names: list[str], description: RobotDescription, label: str | None, where: str, problems: _Problems
+) -> list[JointLimits] | None:
+    """The robot joints ``bounds.joints`` names, one per index, in that order."""
+    by_name = {j.name: j for j in description.joints}
+    unknown = [n for n in names if n not in by_name]
+    if unknown:
+        problems.add(
+            f"{where}.bounds.joints",
+            f"joints {unknown} are not joints of {label} (its joints: {sorted(by_name)})",
+            "name the robot file's joints, one per index",
+        )
+        return None
+    return [by_name[n] for n in names]
 
 
 def _index_entries(barrier: BarrierSpec, where: str, info: EnvInfo, problems: _Problems) -> list[ResolvedEntry] | None:
@@ -251,13 +268,16 @@ def _with_bounds(
                 soft_factor=bounds.soft_factor,
                 margin=bounds.margin,
             )
+            # A raw index keeps the env's reset value as its nominal: that is where the env starts, whatever the
+            # robot file's zero pose is.
+            keep = barrier.indices is not None and entry.nominal is not None
             out.append(
                 entry.model_copy(
                     update={
                         "lower": lower,
                         "upper": upper,
-                        "nominal": joint.nominal,
-                        "nominal_source": robot_kind_nominal,
+                        "nominal": entry.nominal if keep else joint.nominal,
+                        "nominal_source": entry.nominal_source if keep else robot_kind_nominal,
                         "provenance": provenance,
                     }
                 )
@@ -330,6 +350,13 @@ def _resolve_barrier(
         entries = _index_entries(barrier, where, info, problems)
         if entries is None:
             return None
+        if isinstance(barrier.bounds, BoundsFromRobot):
+            if description is None:
+                problems.add(f"{where}.bounds", "'from: robot' but the spec names no robot", "set robot: PATH")
+                return None
+            joints = _named_robot_joints(barrier.bounds.joints or [], description, robot_label, where, problems)
+            if joints is None:
+                return None
     if barrier.hdot == "difference" and barrier.velocity_indices is not None:
         notes = ["velocity_indices are not used: hdot: difference takes (h(s_t) - h(s_{t-1})) / dt"]
     else:

@@ -91,6 +91,11 @@ class BoundsFromRobot(_Model):
         le=MAX_BOUND,
         description="Shrink each soft limit by this much (radians or metres) after soft_factor; negative widens.",
     )
+    joints: list[str] | None = Field(
+        default=None,
+        description="With 'indices': the robot joint whose limits bound each index, one name per index (a robot "
+        "file bounding an env whose observation does not name its joints).",
+    )
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
@@ -200,10 +205,23 @@ class _BarrierCommon(_Model):
                 "@calibration: 'calibration' applies to weight: auto only | fix: set weight: auto, or remove "
                 "calibration"
             )
-        if isinstance(self.bounds, BoundsFromRobot) and self.joints is None:
-            raise ValueError(
-                "@bounds: 'from: robot' needs 'joints' | fix: name joints, or give explicit [[min, max], ...]"
-            )
+        if isinstance(self.bounds, BoundsFromRobot):
+            named = self.bounds.joints
+            if self.joints is not None and named is not None:
+                raise ValueError(
+                    "@bounds.joints: 'bounds.joints' goes with 'indices' (the joints selector already names the "
+                    "robot's joints) | fix: remove bounds.joints, or replace 'joints' by 'indices'"
+                )
+            if self.indices is not None and named is None:
+                raise ValueError(
+                    "@bounds: 'from: robot' with 'indices' needs the robot joint of each index | fix: add "
+                    "bounds: {from: robot, joints: [<robot joint for each index>]}, or give explicit [[min, max], ...]"
+                )
+            if self.indices is not None and named is not None and len(named) != len(self.indices):
+                raise ValueError(
+                    f"@bounds.joints: {len(named)} joint names for {len(self.indices)} indices | fix: name one "
+                    "robot joint per index, in the same order"
+                )
         return self
 
     @field_validator("weight", mode="before")
