@@ -277,6 +277,10 @@ class Barrier:
     """Multiply every term by ``dt``."""
     check_nan: bool = True
     """Raise :class:`BarrierNaNError` naming the entry when a constrained state entry is NaN."""
+    obs_dim: int | None = None
+    """Observation width the terms were resolved against (set by the compiler); the wrappers refuse an env of
+    another width, wider ones included, so a barrier never reads shifted entries. None: only ``max_index`` is
+    checked."""
     _cache: dict[tuple[str, str, str], list[_TermConstants]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -299,6 +303,19 @@ class Barrier:
     def names(self) -> tuple[str, ...]:
         """Term names, in order."""
         return tuple(t.name for t in self.terms)
+
+    def check_width(self, width: int, what: str) -> None:
+        """Refuse an env whose observation is not as wide as the one the terms were resolved against.
+
+        Raises:
+            BfcError: :attr:`obs_dim` is set and differs from ``width`` (a wider env shifts the entries too).
+        """
+        if self.obs_dim is not None and width != self.obs_dim:
+            raise BfcError(
+                f"{what} has {width} observation entries but the barrier was resolved against {self.obs_dim}, so "
+                "its indices would point at the wrong entries",
+                fix="shape the env you built with bfc.wrap(env, spec), or pass its kwargs to bfc.make_env",
+            )
 
     @property
     def needs_previous(self) -> bool:

@@ -26,7 +26,11 @@ def compile_barrier(resolved: ResolvedSpec, check_nan: bool = True) -> Barrier:
         The compiled barrier, evaluable on ``[N, obs_dim]`` NumPy or torch observations.
     """
     return Barrier(
-        terms=compile_terms(resolved.barriers), dt=resolved.dt, scale_by_dt=resolved.scale_by_dt, check_nan=check_nan
+        terms=compile_terms(resolved.barriers),
+        dt=resolved.dt,
+        scale_by_dt=resolved.scale_by_dt,
+        check_nan=check_nan,
+        obs_dim=resolved.obs_dim,
     )
 
 

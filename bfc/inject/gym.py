@@ -47,6 +47,7 @@ class BarrierReward(gym.Wrapper, gym.utils.RecordConstructorArgs):
         shape = env.observation_space.shape
         if shape is None or len(shape) != 1:
             raise ValueError(f"BarrierReward needs a flat Box observation space, got {env.observation_space}")
+        barrier.check_width(int(shape[0]), "the env")
         if barrier.max_index >= shape[0]:
             raise ValueError(
                 f"the barrier reads observation index {barrier.max_index} but the observation has {shape[0]} entries"

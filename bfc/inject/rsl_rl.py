@@ -49,6 +49,7 @@ class RslRlVecEnv(VecEnv):
         cfg: dict | None = None,
         episode_sink: Callable[[list[dict[str, Any]]], None] | None = None,
     ) -> None:
+        barrier.check_width(int(env.num_obs), f"batched env {type(env).__name__}")
         if barrier.max_index >= env.num_obs:
             raise ValueError(f"barrier reads observation index {barrier.max_index}, env has {env.num_obs} entries")
         self.env = env

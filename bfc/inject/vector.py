@@ -40,6 +40,9 @@ class BarrierReward(VectorWrapper, gym.utils.RecordConstructorArgs):
     def __init__(self, env: VectorEnv, barrier: Barrier, shaping: bool = True) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, barrier=barrier, shaping=shaping)
         VectorWrapper.__init__(self, env)
+        shape = env.single_observation_space.shape
+        if shape is not None and len(shape) == 1:
+            barrier.check_width(int(shape[0]), "the vector env")
         self.barrier = barrier
         self.shaping = shaping
         self.autoreset_mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
