@@ -143,6 +143,19 @@ def _joint_entries(
     except BfcError as e:
         problems.add(f"{where}.joints", e.message, e.fix or "name joints of the robot")
         return None
+    mimics = [j for j in joints if j.mimic is not None]
+    if mimics:
+        # A mimic joint moves with its parent, so a barrier on it is a second, scaled barrier on the parent that
+        # the policy cannot act on separately; bounding the parent bounds both.
+        listed = "; ".join(f"'{j.name}' follows '{j.mimic.joint}' (x{j.mimic.multiplier:g} + {j.mimic.offset:g})"
+                           for j in mimics)  # fmt: skip
+        problems.add(
+            f"{where}.joints",
+            f"mimic joints cannot be constrained on their own: {listed}",
+            "constrain the parent joint instead (its bounds bound the mimic through the multiplier), and leave the "
+            "mimic out of 'joints'",
+        )
+        return None
     missing = [j.name for j in joints if j.name not in info.joints]
     if missing:
         problems.add(

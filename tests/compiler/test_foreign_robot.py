@@ -58,3 +58,23 @@ def test_a_joint_the_env_does_not_observe_points_to_the_index_design(tmp_path):
     with pytest.raises(BfcSpecError, match="not in the observation") as err:
         compile_spec(spec)
     assert "bounds: {from: robot, joints: [...]}" in err.value.fix
+
+
+def test_a_mimic_joint_is_refused_naming_its_parent(tmp_path):
+    gripper = """<robot name="gripper">
+  <link name="base"/><link name="left"/><link name="right"/>
+  <joint name="left_finger" type="prismatic"><parent link="base"/><child link="left"/>
+    <limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>
+  <joint name="right_finger" type="prismatic"><parent link="base"/><child link="right"/>
+    <limit lower="0" upper="0.04" effort="1" velocity="1"/><mimic joint="left_finger" multiplier="1" offset="0"/></joint>
+</robot>
+"""
+    (tmp_path / "gripper.urdf").write_text(gripper)
+    raw = {"env": "CartPole-v1", "robot": "gripper.urdf",
+           "barriers": [{"name": "g", "type": "quadratic", "delta": {"a": 1.0}, "joints": ["right_finger"],
+                         "bounds": {"from": "robot"}}]}  # fmt: skip
+    path = tmp_path / "spec.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(BfcSpecError, match="'right_finger' follows 'left_finger'") as err:
+        compile_spec(path)
+    assert "constrain the parent joint" in err.value.fix
