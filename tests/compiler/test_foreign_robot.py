@@ -66,7 +66,8 @@ def test_a_mimic_joint_is_refused_naming_its_parent(tmp_path):
   <joint name="left_finger" type="prismatic"><parent link="base"/><child link="left"/>
     <limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>
   <joint name="right_finger" type="prismatic"><parent link="base"/><child link="right"/>
-    <limit lower="0" upper="0.04" effort="1" velocity="1"/><mimic joint="left_finger" multiplier="1" offset="0"/></joint>
+    <limit lower="0" upper="0.04" effort="1" velocity="1"/>
+    <mimic joint="left_finger" multiplier="1" offset="0"/></joint>
 </robot>
 """
     (tmp_path / "gripper.urdf").write_text(gripper)
