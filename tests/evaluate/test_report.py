@@ -324,7 +324,8 @@ def test_report_on_copy_of_real_cartpole_results(tmp_path: Path) -> None:
     if not source.is_dir() or not _finished_per_variant(source):
         pytest.skip("results/cartpole has no finished run for every variant")
     out = tmp_path / "cartpole"
-    shutil.copytree(source, out, ignore=shutil.ignore_patterns("checkpoints", "tb", "final", "*.tmp"))
+    # final/ is copied: a "finished" run.json without its final policy now reads as interrupted.
+    shutil.copytree(source, out, ignore=shutil.ignore_patterns("checkpoints", "tb", "*.tmp"))
     write_report(out, evaluate=False)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["env_id"] == "CartPole-v1" and not summary["has_velocity"]
