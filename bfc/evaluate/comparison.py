@@ -198,6 +198,21 @@ def _exit_note(result: dict[str, Any]) -> str:
     return note + (f" ({result['error']})" if result.get("error") else "")
 
 
+def _evaluated_before_policy_was_dropped(root: Path, info: dict[str, Any]) -> bool:
+    """Whether a run read as interrupted only because its final policy is gone was evaluated on that policy.
+
+    Committed results keep evaluations, not large policies: run.json said finished and eval/summary.json
+    names the final policy it evaluated.
+    """
+    if info.get("status_recorded") != "finished" or info.get("status") != "interrupted":
+        return False
+    try:
+        summary = json.loads((root / "eval" / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(summary, dict) and summary.get("model") == info.get("final_model")
+
+
 def read_run(
     root: Path, variant: str, seed: int, evaluate: bool = True, result: dict[str, Any] | None = None
 ) -> RunRecord:
@@ -231,8 +246,11 @@ def read_run(
     done = int(info.get("timesteps_done") or 0)
     error = _log_error(root)
     status = info.get("status")
-    if status == "finished" and not failed_exit:
+    kept_eval = _evaluated_before_policy_was_dropped(root, info)
+    if (status == "finished" or kept_eval) and not failed_exit:
         state, detail = "finished", f"{done} steps, {float(info.get('wall_time_s') or 0):.0f} s"
+        if kept_eval:
+            detail += "; final policy not kept (evaluated before it was removed)"
     elif failed_exit and result:
         state, detail = "failed", f"{_exit_note(result)}: {error or f'run.json status {status}; see train.log'}"
     elif status == "failed" or error:

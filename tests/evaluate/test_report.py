@@ -356,3 +356,18 @@ def test_env_without_velocity_or_stabilise_compares_energy_per_step(tmp_path: Pa
     assert relative["mean"] == pytest.approx(per_step["exponential"] / per_step["vanilla"])
     assert (out / "energy_vs_return.png").stat().st_size > 0
     assert "rel. energy per step (abs)" in (out / "report.md").read_text()
+
+
+def test_committed_runs_evaluated_before_their_policy_was_dropped_still_count(tmp_path: Path) -> None:
+    source = REPO / "results" / "halfcheetah"
+    if not source.is_dir():
+        pytest.skip("no results/halfcheetah")
+    out = tmp_path / "hc"
+    shutil.copytree(source, out, ignore=shutil.ignore_patterns("tb", "*.png"))
+    assert not (out / "vanilla" / "seed_0" / "final").exists()  # the committed results keep evaluations only
+    (out / "vanilla" / "seed_1" / "eval" / "summary.json").unlink()  # this one has nothing to show for it
+    summary = build_summary(out, evaluate=False)
+    runs = summary["runs"]["vanilla"]
+    assert runs["0"]["state"] == "finished" and "final policy not kept" in runs["0"]["detail"]
+    assert runs["1"]["state"] != "finished"
+    assert summary["table"]["vanilla"]["seeds_finished"] == [0, 2, 3, 4]
