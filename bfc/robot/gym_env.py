@@ -173,6 +173,9 @@ def load_gym_env_model(env_id: str, env_kwargs: dict[str, Any] | None = None) ->
     """
     import gymnasium
 
+    if env_id.startswith("bfc/"):
+        import bfc.envs  # noqa: F401 - registers bfc's own envs (batched walkers, Go1) with Gymnasium
+
     try:
         env = gymnasium.make(env_id, **(env_kwargs or {}))
     except gymnasium.error.UnregisteredEnv as exc:

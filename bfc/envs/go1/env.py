@@ -29,7 +29,8 @@ Finished envs are reset inside :meth:`Go1Env.step`; ``final_obs`` is the observa
 Logged per step (``BatchedStep.log``, each ``[N]``): ``reward/<term>`` (weighted, dt-scaled task terms;
 they sum to ``reward``), ``energy`` = ``sum_k sum_j tau_kj * (q_(k+1)j - q_kj)`` over the 4 substeps ``k``,
 the mechanical work of the joint torques (J; equals ``physics_dt * sum tau * qd`` with MuJoCo's Euler
-integrator), and ``energy_abs`` = the same with ``|tau_kj * dq_kj|``.
+integrator), ``energy_abs`` = the same with ``|tau_kj * dq_kj|``, and ``physics/diverged`` (1.0 where the
+physics state turned non-finite, which ends that episode: see :mod:`bfc.envs.mujoco_batched.env`).
 
 Randomness: one ``torch.Generator`` per env object, seeded by ``reset(seed)`` (seed 0 at construction).
 """
@@ -45,10 +46,11 @@ import torch
 from bfc.compiler.env_info import EnvInfo, JointSlot
 from bfc.envs.batched import BatchedStep
 from bfc.envs.go1.model import DEFAULT_POSE, JOINT_NAMES, NUM_JOINTS, SCENE_PATH
-from bfc.envs.go1.physics import PhysicsBackend, PhysicsParams, resolve_backend
+from bfc.envs.go1.physics import PhysicsBackend, PhysicsParams, PhysicsStep, resolve_backend
 from bfc.envs.go1.randomization import DomainRandConfig, nominal_params, sample_params
 from bfc.envs.go1.rotations import quat_rotate_inverse, roll_pitch
 from bfc.envs.go1.tasks import Go1State, Task, angle_task, jump_task, velocity_task
+from bfc.envs.mujoco_batched.env import MujocoBatchedEnv, TaskStep
 from bfc.errors import BfcSpecError
 
 __all__ = [
@@ -97,8 +99,12 @@ OBS_JOINT_VEL = 21
 """Index of the first joint velocity in the observation."""
 
 
-class Go1Env:
+class Go1Env(MujocoBatchedEnv):
     """``N`` Go1s doing one :class:`~bfc.envs.go1.tasks.Task` (see the module docstring for the MDP).
+
+    The step loop (time-out, divergence, auto-reset, ``final_obs``) is the shared
+    :class:`~bfc.envs.mujoco_batched.env.MujocoBatchedEnv`'s; this class is the Go1's task: PD targets from
+    actions, observation, reward terms, termination, commands, pushes and domain randomisation.
 
     Args:
         num_envs: Number of envs ``N``.
@@ -146,8 +152,6 @@ class Go1Env:
         nthread: int | None = None,
         pd_in_physics: bool = True,
     ) -> None:
-        self.num_envs = num_envs
-        self.device = torch.device(device)
         self.task = task if task is not None else velocity_task()
         self.domain_rand = (not eval_mode) if domain_rand is None else bool(domain_rand)
         self.obs_noise = self.domain_rand if obs_noise is None else bool(obs_noise)
@@ -161,20 +165,16 @@ class Go1Env:
                 field="env.kwargs.pd_in_physics",
                 fix="drop pd_in_physics, or use backend: mujoco",
             )
-        self.physics = resolve_backend(
-            backend, num_envs, self.device, kp=kp, kd=kd, nthread=nthread, pd_in_physics=pd_in_physics
+        physics = resolve_backend(
+            backend, num_envs, torch.device(device), kp=kp, kd=kd, nthread=nthread, pd_in_physics=pd_in_physics
         )
-        self._physics_device = self.physics.qpos.device
-        self._physics_dtype = self.physics.qpos.dtype
-        self.dt = self.decimation * self.physics.physics_dt
-        self.max_episode_length = math.ceil(episode_length_s / self.dt - 1e-9)
+        dt = self.decimation * physics.physics_dt
+        super().__init__(num_envs, device, physics, self.decimation, math.ceil(episode_length_s / dt - 1e-9))
         self.obs_names = obs_names(self.task.command_names)
         self._resample_steps = max(1, round(self.task.resample_time_s / self.dt))
         self._push_steps = max(1, round(self.dr.push_interval_s / self.dt))
 
         dev, n = self.device, num_envs
-        self.generator = torch.Generator(device=dev)
-        self.generator.manual_seed(0)
         self.default_joint_pos = torch.tensor(DEFAULT_POSE, dtype=torch.float32, device=dev)
         scale = torch.full((NUM_JOINTS,), ACTION_SCALE, device=dev)
         scale[0::3] *= HIP_ACTION_FACTOR
@@ -197,7 +197,6 @@ class Go1Env:
         )
         """Half-width of the uniform noise on each observation entry (applied when ``obs_noise``). Shape: ``[45]``."""
 
-        self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
         self.commands = torch.zeros(n, 3, device=dev)
         self.actions = torch.zeros(n, NUM_JOINTS, device=dev)
         self.last_joint_vel = torch.zeros(n, NUM_JOINTS, device=dev)
@@ -205,7 +204,6 @@ class Go1Env:
         self.last_feet_contact = torch.zeros(n, 4, dtype=torch.bool, device=dev)
         self.params: PhysicsParams = nominal_params(n, self.kp, self.kd, dev)
         """The physical parameters each env currently runs with."""
-        self._all = torch.arange(n, device=dev)
         self._gravity = torch.tensor([[0.0, 0.0, -1.0]], device=dev)
         self._reset_envs(self._all)
 
@@ -250,10 +248,8 @@ class Go1Env:
         return self._gravity.expand(n, 3)
 
     # -- resets -----------------------------------------------------------------------------------------------
-    def _reset_envs(self, ids: torch.Tensor) -> None:
+    def _reset_task(self, ids: torch.Tensor) -> None:
         n = int(ids.numel())
-        if n == 0:
-            return
         dev = self.device
         if self.domain_rand:
             params = sample_params(n, self.dr, self.kp, self.kd, self.generator, dev)
@@ -278,16 +274,8 @@ class Go1Env:
         self.last_joint_vel[ids] = 0.0
         self.feet_air_time[ids] = 0.0
         self.last_feet_contact[ids] = False
-        self.episode_length_buf[ids] = 0
 
-    def reset(self, seed: int | None = None) -> torch.Tensor:
-        """Reset every env (re-seeding the generator when ``seed`` is given). Returns ``[N, 45]``."""
-        if seed is not None:
-            self.generator.manual_seed(seed)
-        self._reset_envs(self._all)
-        return self._observe()
-
-    # -- stepping ---------------------------------------------------------------------------------------------
+    # -- stepping (hooks of MujocoBatchedEnv.step) ------------------------------------------------------------
     def step(self, actions: torch.Tensor) -> BatchedStep:
         """Advance one control period (4 physics steps).
 
@@ -295,15 +283,20 @@ class Go1Env:
             actions: Shape ``[N, 12]``; clipped to ``+-clip_actions``.
 
         Returns:
-            The step (see :class:`bfc.envs.batched.BatchedStep`); ``log`` holds ``reward/<term>``, ``energy``
-            and ``energy_abs``, each ``[N]``.
+            The step (see :class:`bfc.envs.batched.BatchedStep`); ``log`` holds ``reward/<term>``, ``energy``,
+            ``energy_abs`` and ``physics/diverged``, each ``[N]``.
         """
-        dev = self.device
-        actions = torch.clamp(actions.to(dev, torch.float32), -self.clip_actions, self.clip_actions)
-        q_target = self.default_joint_pos + self.action_scale * actions
-        phys = self.physics.step(q_target.to(self._physics_device, self._physics_dtype), self.decimation)
-        self.episode_length_buf += 1
+        return super().step(actions)
 
+    def _prepare_actions(self, actions: torch.Tensor) -> torch.Tensor:
+        return torch.clamp(actions.to(self.device, torch.float32), -self.clip_actions, self.clip_actions)
+
+    def _physics_step(self, actions: torch.Tensor) -> PhysicsStep:
+        q_target = self.default_joint_pos + self.action_scale * actions
+        return self.physics.step(q_target.to(self._physics_device, self._physics_dtype), self.decimation)
+
+    def _evaluate(self, actions: torch.Tensor, phys: PhysicsStep) -> TaskStep:
+        dev = self.device
         qpos, qvel = self._state()
         quat = qpos[:, 3:7]
         joint_vel = qvel[:, 6:]
@@ -340,31 +333,20 @@ class Go1Env:
         reward, terms = self.task.reward(state)
         roll, pitch = roll_pitch(quat)
         terminated = trunk_contact | (roll.abs() > TILT_LIMIT) | (pitch.abs() > TILT_LIMIT)
-        truncated = (self.episode_length_buf >= self.max_episode_length) & ~terminated
-        done = terminated | truncated
         self.actions = actions
         self.last_joint_vel = joint_vel
-
-        running = ~done
-        resample = torch.nonzero(running & (self.episode_length_buf % self._resample_steps == 0)).flatten()
-        if resample.numel():
-            self.commands[resample] = self.task.sample_commands(int(resample.numel()), self.generator, dev)
-        if self.pushes:
-            self._push(torch.nonzero(running & (self.episode_length_buf % self._push_steps == 0)).flatten())
-
-        final_obs = self._observe()
-        obs = final_obs
-        done_ids = torch.nonzero(done).flatten()
-        if done_ids.numel():
-            self._reset_envs(done_ids)
-            obs = final_obs.clone()
-            obs[done_ids] = self._observe(done_ids)
         log = {f"reward/{name}": value for name, value in terms.items()}
         log["energy"] = energy
         log["energy_abs"] = energy_abs
-        return BatchedStep(
-            obs=obs, reward=reward, terminated=terminated, truncated=truncated, final_obs=final_obs, log=log
-        )
+        return TaskStep(reward=reward, terminated=terminated, log=log)
+
+    def _after_evaluate(self, done: torch.Tensor) -> None:
+        running = ~done
+        resample = torch.nonzero(running & (self.episode_length_buf % self._resample_steps == 0)).flatten()
+        if resample.numel():
+            self.commands[resample] = self.task.sample_commands(int(resample.numel()), self.generator, self.device)
+        if self.pushes:
+            self._push(torch.nonzero(running & (self.episode_length_buf % self._push_steps == 0)).flatten())
 
     def _push(self, ids: torch.Tensor) -> None:
         """Set the base x, y velocity of envs ``ids`` to a uniform draw in ``+-push_velocity`` (m/s)."""
@@ -428,10 +410,6 @@ class Go1Env:
             obs_names=self.obs_names,
             reset_obs=tuple(float(v) for v in self.nominal_obs()),
         )
-
-    def close(self) -> None:
-        """Release the physics backend."""
-        self.physics.close()
 
 
 class Go1VelocityEnv(Go1Env):

@@ -3,8 +3,9 @@
 The robot files live in ``robots/go1/`` (see its README). :func:`build_model` compiles ``scene.xml`` with three
 changes made through ``mujoco.MjSpec`` (the files on disk are not touched):
 
-- textures and materials are dropped (the skybox alone is 4.7 MB per model; without it a model is about
-  36 kB, so one model per env is cheap: 4096 envs hold about 150 MB of models);
+- textures and materials are dropped (:func:`~bfc.envs.mujoco_batched.model.strip_visual_assets`; the skybox
+  alone is 4.7 MB per model; without it a model is about 36 kB, so one model per env is cheap: 4096 envs hold
+  about 150 MB of models);
 - sensors are added: one ``contact`` sensor (``data="found"``) between the floor and each of the trunk and
   the four feet, and one ``actuatorfrc`` sensor per actuator (the joint torque MuJoCo applied);
 - with ``pd_in_physics=True`` the twelve torque ``motor`` actuators become PD servos (``general`` actuators
@@ -19,6 +20,8 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from bfc.envs.mujoco_batched.model import load_spec, strip_visual_assets
 
 __all__ = [
     "CONTACT_GEOMS",
@@ -56,15 +59,6 @@ TORQUE_LIMITS = np.array([23.7, 23.7, 35.55] * 4)
 
 CONTACT_GEOMS = ("trunk", "FR_foot", "FL_foot", "RR_foot", "RL_foot")
 """Geoms with a floor contact sensor, in this order (the only geoms that collide with the floor)."""
-
-
-def _strip_visual_assets(spec: mujoco.MjSpec) -> None:
-    for geom in spec.geoms:
-        geom.material = ""
-    for texture in list(spec.textures):
-        spec.delete(texture)
-    for material in list(spec.materials):
-        spec.delete(material)
 
 
 def _add_sensors(spec: mujoco.MjSpec) -> None:
@@ -113,8 +107,8 @@ def build_model(pd_in_physics: bool = True, path: str | Path = SCENE_PATH) -> mu
         >>> model.nq, model.nv, model.nu, model.ntex
         (19, 18, 12, 0)
     """
-    spec = mujoco.MjSpec.from_file(str(path))
-    _strip_visual_assets(spec)
+    spec = load_spec(path)
+    strip_visual_assets(spec)
     _add_sensors(spec)
     if pd_in_physics:
         _to_pd_servos(spec)

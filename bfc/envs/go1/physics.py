@@ -24,27 +24,24 @@ per env) and a few ``MjData`` (one per thread), and steps all envs with ``mujoco
 MuJoCo forces two per-env Python loops, both outside the stepping hot path: writing randomised parameters
 into each env's ``MjModel`` (:meth:`MujocoCpuBackend.set_params`, only for the envs being reset), and the
 list of models handed to the rollout (built once). ``Rollout`` starts every call from the given states with a
-zero constraint warm start, so the solver starts cold once per policy step (not once per physics step).
+zero constraint warm start, so the solver starts cold once per policy step (not once per physics step). The
+models, states and rollout calls are the shared :class:`~bfc.envs.mujoco_batched.rollout_cpu.RolloutBackend`.
 """
 
 from __future__ import annotations
 
-import copy
-import os
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import mujoco
 import numpy as np
 import torch
-from mujoco import rollout
 
 from bfc.envs.go1.model import CONTACT_GEOMS, NUM_JOINTS, TORQUE_LIMITS, build_model
+from bfc.envs.mujoco_batched.rollout_cpu import RolloutBackend
 from bfc.errors import BfcSpecError
 
 __all__ = ["ModelLayout", "MujocoCpuBackend", "PhysicsBackend", "PhysicsParams", "PhysicsStep", "resolve_backend"]
-
-_FULLPHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 @dataclass
@@ -179,8 +176,12 @@ class PhysicsBackend(Protocol):
         ...
 
 
-class MujocoCpuBackend:
+class MujocoCpuBackend(RolloutBackend):
     """``N`` Go1s on the CPU: one ``MjModel`` per env, stepped by ``mujoco.rollout`` in C threads.
+
+    The shared :class:`~bfc.envs.mujoco_batched.rollout_cpu.RolloutBackend` holds the models, the states
+    (``qpos`` ``[N, 19]``, ``qvel`` ``[N, 18]``, float64 views), resets and the rollout threads; this class adds
+    the Go1's PD law, its per-env parameters and what a step reports.
 
     Args:
         num_envs: Number of envs ``N``.
@@ -206,32 +207,12 @@ class MujocoCpuBackend:
         kp: float = 20.0,
         kd: float = 0.5,
     ) -> None:
-        self.num_envs = num_envs
         self.pd_in_physics = pd_in_physics
-        base = build_model(pd_in_physics=pd_in_physics)
-        self.base_model = base
-        self.nq, self.nv = int(base.nq), int(base.nv)
-        self.physics_dt = float(base.opt.timestep)
-        self.models = [copy.copy(base) for _ in range(num_envs)]
-        if nthread is None:
-            nthread = 0 if num_envs == 1 else min(os.cpu_count() or 1, num_envs)
-        self.nthread = nthread
-        """Rollout threads (0: the calling thread)."""
-        self._rollout = rollout.Rollout(nthread=nthread)
-        self._datas = [mujoco.MjData(base) for _ in range(max(nthread, 1))]
-
-        self._nstate = mujoco.mj_stateSize(base, _FULLPHYSICS)
-        data = mujoco.MjData(base)
-        mujoco.mj_resetDataKeyframe(base, data, base.key("home").id)
-        state0 = np.empty(self._nstate)
-        mujoco.mj_getState(base, data, state0, _FULLPHYSICS)
-        self._state = np.tile(state0, (num_envs, 1))  # [N, nstate]: time, qpos, qvel, (no act / mocap)
-        self._qpos = torch.from_numpy(self._state[:, 1 : 1 + self.nq])
-        self._qvel = torch.from_numpy(self._state[:, 1 + self.nq : 1 + self.nq + self.nv])
+        super().__init__(build_model(pd_in_physics=pd_in_physics), num_envs, nthread=nthread, keyframe="home")
         self._joint_q = slice(1 + 7, 1 + 7 + NUM_JOINTS)
         self._joint_qd = slice(1 + self.nq + 6, 1 + self.nq + 6 + NUM_JOINTS)
 
-        layout = ModelLayout.of(base)
+        layout = ModelLayout.of(self.base_model)
         self._contact_cols, self._torque_cols = layout.contact_cols, layout.torque_cols
         self._friction_geoms = layout.friction_geoms
         self._trunk, self._trunk_mass, self._trunk_com = layout.trunk, layout.trunk_mass, layout.trunk_com
@@ -241,29 +222,6 @@ class MujocoCpuBackend:
         self._kd = np.full((num_envs, NUM_JOINTS), kd)
         self._strength = np.ones((num_envs, NUM_JOINTS))
         self._write_gains(np.arange(num_envs))
-        self._buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-    # -- state -----------------------------------------------------------------------------------------------
-    @property
-    def qpos(self) -> torch.Tensor:
-        """Positions (a view of the backend's state; do not write). Shape: ``[N, 19]``, float64."""
-        return self._qpos
-
-    @property
-    def qvel(self) -> torch.Tensor:
-        """Velocities (a view of the backend's state; do not write). Shape: ``[N, 18]``, float64."""
-        return self._qvel
-
-    def reset(self, ids: torch.Tensor, qpos: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Set the state of envs ``ids`` ``[n]`` (time back to 0). ``qpos``: ``[n, 19]``; ``qvel``: ``[n, 18]``."""
-        rows = ids.cpu().numpy()
-        self._state[rows, 0] = 0.0
-        self._state[rows, 1 : 1 + self.nq] = qpos.detach().cpu().numpy()
-        self._state[rows, 1 + self.nq : 1 + self.nq + self.nv] = qvel.detach().cpu().numpy()
-
-    def set_qvel(self, ids: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Overwrite the velocities of envs ``ids`` ``[n]`` with ``qvel`` ``[n, 18]``."""
-        self._state[ids.cpu().numpy(), 1 + self.nq : 1 + self.nq + self.nv] = qvel.detach().cpu().numpy()
 
     # -- parameters ------------------------------------------------------------------------------------------
     def _write_gains(self, rows: np.ndarray) -> None:
@@ -307,15 +265,6 @@ class MujocoCpuBackend:
         }
 
     # -- stepping --------------------------------------------------------------------------------------------
-    def _out(self, nstep: int) -> tuple[np.ndarray, np.ndarray]:
-        if nstep not in self._buffers:
-            n = self.num_envs
-            self._buffers[nstep] = (
-                np.empty((n, nstep, self._nstate)),
-                np.empty((n, nstep, self.base_model.nsensordata)),
-            )
-        return self._buffers[nstep]
-
     def _pd_torque(self, q_target: np.ndarray) -> np.ndarray:
         q, qd = self._state[:, self._joint_q], self._state[:, self._joint_qd]
         tau = self._strength * (self._kp * (q_target - q) - self._kd * qd)
@@ -327,25 +276,14 @@ class MujocoCpuBackend:
         joint_pos = np.empty((substeps + 1, self.num_envs, NUM_JOINTS))
         joint_pos[0] = self._state[:, self._joint_q]
         if self.pd_in_physics:
-            state, sensors = self._out(substeps)
             control = np.ascontiguousarray(np.broadcast_to(target[:, None, :], (self.num_envs, substeps, NUM_JOINTS)))
-            self._rollout.rollout(
-                self.models, self._datas, self._state, control, nstep=substeps, state=state, sensordata=sensors,
-                skip_checks=True,
-            )  # fmt: skip
-            self._state[:] = state[:, -1]
+            state, sensors = self.rollout(control, substeps)
             joint_pos[1:] = state[:, :, self._joint_q].transpose(1, 0, 2)
             sensors_t = sensors.transpose(1, 0, 2)  # [S, N, nsensordata]
         else:
-            state, sensor_row = self._out(1)
             sensors_t = np.empty((substeps, self.num_envs, self.base_model.nsensordata))
             for k in range(substeps):  # the NumPy PD law must run between physics steps
-                control = self._pd_torque(target)[:, None, :]
-                self._rollout.rollout(
-                    self.models, self._datas, self._state, control, nstep=1, state=state, sensordata=sensor_row,
-                    skip_checks=True,
-                )  # fmt: skip
-                self._state[:] = state[:, 0]
+                _, sensor_row = self.rollout(self._pd_torque(target)[:, None, :], 1)
                 joint_pos[k + 1] = self._state[:, self._joint_q]
                 sensors_t[k] = sensor_row[:, 0]
         return PhysicsStep(
@@ -353,7 +291,3 @@ class MujocoCpuBackend:
             joint_torque=torch.from_numpy(np.ascontiguousarray(sensors_t[:, :, self._torque_cols])),
             contacts=torch.from_numpy(sensors_t[:, :, self._contact_cols] > 0.0),
         )
-
-    def close(self) -> None:
-        """Stop the rollout threads."""
-        self._rollout.close()

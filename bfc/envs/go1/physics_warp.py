@@ -1,5 +1,8 @@
 """The GPU physics backend: ``N`` Go1s in one batched mujoco-warp (MJWarp) model, state kept as torch views.
 
+The shared :class:`~bfc.envs.mujoco_batched.warp.WarpBackend` holds the batched model, the torch views and
+resets; this class adds the Go1's PD gains, its per-env parameters and what a step reports.
+
 Same model as :class:`~bfc.envs.go1.physics.MujocoCpuBackend` (:func:`~bfc.envs.go1.model.build_model` with
 the PD law in the actuators), same per-env parameters, same outputs; what differs:
 
@@ -26,16 +29,12 @@ The first step compiles warp's kernels (about 25 s on the CPU, cached in ``~/.ca
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
-
-import mujoco
 import numpy as np
 import torch
 
 from bfc.envs.go1.model import NUM_JOINTS, build_model
 from bfc.envs.go1.physics import ModelLayout, PhysicsParams, PhysicsStep
-from bfc.errors import BfcSpecError
+from bfc.envs.mujoco_batched.warp import WarpBackend as _SharedWarpBackend
 
 __all__ = ["WarpBackend"]
 
@@ -43,23 +42,7 @@ _BATCHED_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm"
 """Model fields that differ per env (domain randomisation)."""
 
 
-def _import_warp() -> tuple[object, object]:
-    try:
-        import mujoco_warp as mjw
-        import warp as wp
-    except ImportError as e:
-        raise BfcSpecError(
-            f"the warp physics backend needs mujoco-warp, which is not installed ({e})",
-            field="env.backend",
-            fix='pip install "bfc[gpu]" (mujoco-warp and warp-lang), or use backend: mujoco',
-        ) from e
-    # No line per loaded kernel module (warp 1.19 logs them at INFO).
-    wp.config.log_level = getattr(wp, "LOG_WARNING", wp.config.log_level)
-    wp.init()
-    return wp, mjw
-
-
-class WarpBackend:
+class WarpBackend(_SharedWarpBackend):
     """``N`` Go1s stepped by mujoco-warp on ``device`` (see the module docstring).
 
     Args:
@@ -86,38 +69,17 @@ class WarpBackend:
         nconmax: int = 32,
         njmax: int = 96,
     ) -> None:
-        wp, mjw = _import_warp()
-        self._wp, self._mjw = wp, mjw
-        self.num_envs = num_envs
-        self.device = torch.device(device)
-        if self.device.type == "cuda" and self.device.index is None:
-            self.device = torch.device("cuda", torch.cuda.current_device())
-        self._wp_device = wp.device_from_torch(self.device)
-        base = build_model(pd_in_physics=True)
-        self.base_model = base
-        self.nq, self.nv = int(base.nq), int(base.nv)
-        self.physics_dt = float(base.opt.timestep)
-        layout = ModelLayout.of(base)
+        super().__init__(
+            build_model(pd_in_physics=True), num_envs, device, batched_fields=_BATCHED_FIELDS, nconmax=nconmax,
+            njmax=njmax, keyframe="home",
+        )  # fmt: skip
+        layout = ModelLayout.of(self.base_model)
         self._layout = layout
-
-        data = mujoco.MjData(base)
-        mujoco.mj_resetDataKeyframe(base, data, base.key("home").id)
-        mujoco.mj_forward(base, data)
-        with self._scope():
-            self._model = mjw.put_model(base, batch_sizes=dict.fromkeys(_BATCHED_FIELDS, num_envs))
-            self._data = mjw.put_data(base, data, nworld=num_envs, nconmax=nconmax, njmax=njmax)
-        d, m = self._data, self._model
-        self._qpos = wp.to_torch(d.qpos)  # [N, 19] float32, shares memory with the warp array
-        self._qvel = wp.to_torch(d.qvel)  # [N, 18]
-        self._ctrl = wp.to_torch(d.ctrl)  # [N, 12]: joint targets (the actuators are PD servos)
-        self._time = wp.to_torch(d.time)  # [N]
-        self._warmstart = wp.to_torch(d.qacc_warmstart)  # [N, 18]
-        self._sensordata = wp.to_torch(d.sensordata)  # [N, nsensordata]
-        self._friction = wp.to_torch(m.geom_friction)  # [N, ngeom, 3]
-        self._body_mass = wp.to_torch(m.body_mass)  # [N, nbody]
-        self._body_ipos = wp.to_torch(m.body_ipos)  # [N, nbody, 3]
-        self._gain = wp.to_torch(m.actuator_gainprm)  # [N, nu, 10]
-        self._bias = wp.to_torch(m.actuator_biasprm)  # [N, nu, 10]
+        self._friction = self.model_field("geom_friction")  # [N, ngeom, 3]
+        self._body_mass = self.model_field("body_mass")  # [N, nbody]
+        self._body_ipos = self.model_field("body_ipos")  # [N, nbody, 3]
+        self._gain = self.model_field("actuator_gainprm")  # [N, nu, 10]
+        self._bias = self.model_field("actuator_biasprm")  # [N, nu, 10]
 
         dev = self.device
         self._contact_cols = torch.as_tensor(layout.contact_cols, device=dev)
@@ -128,40 +90,6 @@ class WarpBackend:
         self._kd = torch.full((num_envs, NUM_JOINTS), float(kd), device=dev)
         self._strength = torch.ones(num_envs, NUM_JOINTS, device=dev)
         self._write_gains(torch.arange(num_envs, device=dev))
-
-    @contextlib.contextmanager
-    def _scope(self) -> Iterator[None]:
-        """Warp on this backend's device and, on CUDA, on torch's current stream (ordered with torch's ops)."""
-        wp = self._wp
-        with wp.ScopedDevice(self._wp_device):
-            if self.device.type == "cuda":
-                with wp.ScopedStream(wp.stream_from_torch(torch.cuda.current_stream(self.device))):
-                    yield
-            else:
-                yield
-
-    # -- state -----------------------------------------------------------------------------------------------
-    @property
-    def qpos(self) -> torch.Tensor:
-        """Positions (a live view of the warp array: copy before the next step). Shape: ``[N, 19]``, float32."""
-        return self._qpos
-
-    @property
-    def qvel(self) -> torch.Tensor:
-        """Velocities (a live view of the warp array). Shape: ``[N, 18]``, float32."""
-        return self._qvel
-
-    def reset(self, ids: torch.Tensor, qpos: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Set the state of envs ``ids`` ``[n]`` (time, warm start to 0): ``qpos`` ``[n, 19]``, ``qvel`` ``[n, 18]``."""
-        rows = ids.to(self.device)
-        self._qpos[rows] = qpos.to(self.device, torch.float32)
-        self._qvel[rows] = qvel.to(self.device, torch.float32)
-        self._time[rows] = 0.0
-        self._warmstart[rows] = 0.0
-
-    def set_qvel(self, ids: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Overwrite the velocities of envs ``ids`` ``[n]`` with ``qvel`` ``[n, 18]``."""
-        self._qvel[ids.to(self.device)] = qvel.to(self.device, torch.float32)
 
     # -- parameters ------------------------------------------------------------------------------------------
     def _write_gains(self, rows: torch.Tensor) -> None:
@@ -219,7 +147,3 @@ class WarpBackend:
             joint_torque=sensors[:, :, self._torque_cols],
             contacts=sensors[:, :, self._contact_cols] > 0.0,
         )
-
-    def close(self) -> None:
-        """Drop the warp arrays (freed with the last reference)."""
-        self._model = self._data = None  # type: ignore[assignment]

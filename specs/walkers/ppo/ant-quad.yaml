@@ -1,0 +1,61 @@
+# bfc/Ant-v5 (Gymnasium's Ant-v5 batched: same XML, obs with contact forces, reward, termination, reset noise,
+# frame skip 5, 1000 steps) trained by rsl-rl PPO, with a quadratic barrier on every actuated joint angle: bounds
+# from the env's own MuJoCo model (jnt_range), observation indices as bfc resolves them for Ant-v5. Ant-v5
+# starts with every ankle at 0 rad, outside the model's ankle ranges (30..70 deg in magnitude): MuJoCo's soft
+# joint limits push the ankles inside within the first steps. The spec keeps the model's ranges and downgrades
+# the nominal-pose check to a warning, which `bfc compile` prints.
+# weight: auto scales the barrier to 0.1 of the task reward under random actions; hdot: difference is the
+# unbiased dh/dt (its sum over an episode is h_T - h_0).
+# clip_actions: true clips actions to the actuators' ctrlrange before the env (SB3 does so for its PPO; rsl-rl's
+# Gaussian policy is unbounded, and Gymnasium would charge the control cost on the unclipped action).
+env: {id: bfc/Ant-v5, num_envs: 256, kwargs: {clip_actions: true}}
+robot: env
+barriers:
+  - name: joint_angles
+    type: quadratic
+    joints: all
+    bounds: {from: robot, soft_factor: 1.0, margin: 0.0}
+    delta: {a: 0.1}
+    gamma: 1.0
+    weight: auto
+    hdot: difference
+    nominal_check: warn
+# PPO hyperparameters from Brax's published Ant PPO (google/brax, notebooks/training.ipynb: num_timesteps 50M,
+# unroll_length 5, batch_size 2048, num_minibatches 32, num_updates_per_batch 4, discounting 0.97,
+# learning_rate 3e-4, entropy_cost 1e-2, normalize_observations, reward_scaling 10; Brax PPO defaults:
+# gae_lambda 0.95, clipping_epsilon 0.3, vf_loss_coefficient 0.5, no gradient clipping, networks policy
+# 4 x 32 / value 5 x 256 swish). Mapped to rsl-rl with the same samples per update and per gradient step: one
+# iteration = 2048 x 32 unrolls x 5 steps = 327,680 env steps = 256 envs x 1280 steps, 4 epochs of 32
+# mini-batches (10,240 transitions each). reward_scaling has no rsl-rl counterpart (advantages are
+# normalised; only the value loss's scale changes). Brax's tanh-squashed Gaussian becomes rsl-rl's Gaussian
+# with init_std 0.7 (Brax's initial softplus(0) + 0.001) and the clipping above; max_grad_norm 1e6 stands for
+# Brax's none.
+trainer:
+  algo: rsl_rl.ppo
+  num_envs: 256
+  timesteps: 50000000
+  checkpoint_every: 1638400
+  eval_every: 1638400
+  eval_episodes: 10
+  hyperparameters:
+    num_steps_per_env: 1280
+    actor:
+      hidden_dims: [32, 32, 32, 32]
+      activation: swish
+      obs_normalization: true
+      distribution_cfg: {class_name: GaussianDistribution, init_std: 0.7}
+    critic:
+      hidden_dims: [256, 256, 256, 256, 256]
+      activation: swish
+      obs_normalization: true
+    algorithm:
+      num_learning_epochs: 4
+      num_mini_batches: 32
+      clip_param: 0.3
+      gamma: 0.97
+      lam: 0.95
+      value_loss_coef: 0.5
+      entropy_coef: 0.01
+      learning_rate: 3.0e-4
+      max_grad_norm: 1.0e+6
+      schedule: fixed
