@@ -93,6 +93,7 @@ class BoundsFromRobot(_Model):
     )
     joints: list[str] | None = Field(
         default=None,
+        exclude_if=lambda value: value is None,  # absent from dumps when unset, as before the field existed
         description="With 'indices': the robot joint whose limits bound each index, one name per index (a robot "
         "file bounding an env whose observation does not name its joints).",
     )
@@ -214,7 +215,8 @@ class _BarrierCommon(_Model):
                 )
             if self.indices is not None and named is None:
                 raise ValueError(
-                    "@bounds: 'from: robot' with 'indices' needs the robot joint of each index | fix: add "
+                    "@bounds: 'from: robot' with 'indices' needs 'joints' under bounds, the robot joint of each index "
+                    "| fix: add "
                     "bounds: {from: robot, joints: [<robot joint for each index>]}, or give explicit [[min, max], ...]"
                 )
             if self.indices is not None and named is not None and len(named) != len(self.indices):
