@@ -10,7 +10,29 @@ import torch
 
 from bfc.envs.registry import resolve_entry_point
 
-__all__ = ["SingleEnvView"]
+__all__ = ["SingleEnvView", "reset_one", "step_one"]
+
+
+def reset_one(env: gym.Env, batched: Any, seed: int | None, dtype: type) -> tuple[np.ndarray, dict]:  # noqa: ANN401
+    """Reset a one-env batched env behind a Gymnasium view; no seed draws one from the view's ``np_random``."""
+    gym.Env.reset(env, seed=seed)
+    if seed is None:
+        seed = int(env.np_random.integers(2**31 - 1))
+    obs = batched.reset(seed=seed)
+    return obs[0].cpu().numpy().astype(dtype), {}
+
+
+def step_one(batched: Any, action: np.ndarray, dtype: type) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:  # noqa: ANN401
+    """Step a one-env batched env; the observation reached (``final_obs``) on an episode's last step."""
+    out = batched.step(torch.as_tensor(np.asarray(action, dtype=dtype)).reshape(1, -1))
+    info = {key: float(value.reshape(-1)[0]) for key, value in out.log.items()}
+    return (
+        out.final_obs[0].cpu().numpy().astype(dtype),
+        float(out.reward[0]),
+        bool(out.terminated[0]),
+        bool(out.truncated[0]),
+        info,
+    )
 
 
 class SingleEnvView(gym.Env):
@@ -42,20 +64,8 @@ class SingleEnvView(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Reset the one env."""
-        super().reset(seed=seed)
-        if seed is None:
-            seed = int(self.np_random.integers(2**31 - 1))
-        obs = self.batched.reset(seed=seed)
-        return obs[0].cpu().numpy().astype(np.float32), {}
+        return reset_one(self, self.batched, seed, np.float32)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Step the one env."""
-        out = self.batched.step(torch.as_tensor(np.asarray(action, dtype=np.float32)).reshape(1, -1))
-        info = {key: float(value.reshape(-1)[0]) for key, value in out.log.items()}
-        return (
-            out.final_obs[0].cpu().numpy().astype(np.float32),
-            float(out.reward[0]),
-            bool(out.terminated[0]),
-            bool(out.truncated[0]),
-            info,
-        )
+        return step_one(self.batched, action, np.float32)

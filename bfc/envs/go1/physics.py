@@ -38,6 +38,7 @@ import numpy as np
 import torch
 
 from bfc.envs.go1.model import CONTACT_GEOMS, NUM_JOINTS, TORQUE_LIMITS, build_model
+from bfc.envs.mujoco_batched.backend import StateBackend
 from bfc.envs.mujoco_batched.rollout_cpu import RolloutBackend
 from bfc.errors import BfcSpecError
 
@@ -132,36 +133,14 @@ def resolve_backend(
 
 
 @runtime_checkable
-class PhysicsBackend(Protocol):
-    """``N`` simulated Go1s; every tensor in and out is a torch tensor (float64 for states)."""
+class PhysicsBackend(StateBackend, Protocol):
+    """``N`` simulated Go1s; every tensor in and out is a torch tensor (float64 for states).
 
-    num_envs: int
-    """Number of envs ``N``."""
-    nq: int
-    """Length of ``qpos`` (19: free joint position and quaternion ``w, x, y, z``, then 12 joints)."""
-    nv: int
-    """Length of ``qvel`` (18: free joint linear velocity in the world frame, angular velocity in the body
-    frame, then 12 joints)."""
-    physics_dt: float
-    """Physics time step (s)."""
-
-    @property
-    def qpos(self) -> torch.Tensor:
-        """Positions. Shape: ``[N, nq]``."""
-        ...
-
-    @property
-    def qvel(self) -> torch.Tensor:
-        """Velocities. Shape: ``[N, nv]``."""
-        ...
-
-    def reset(self, ids: torch.Tensor, qpos: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Set the state of envs ``ids`` (``[n]``) to ``qpos`` ``[n, nq]``, ``qvel`` ``[n, nv]``."""
-        ...
-
-    def set_qvel(self, ids: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Overwrite the velocities of envs ``ids`` (``[n]``) with ``qvel`` ``[n, nv]`` (pushes)."""
-        ...
+    The state part (``num_envs``, ``nq`` = 19: free joint position and quaternion ``w, x, y, z``, then 12 joints;
+    ``nv`` = 18: free joint linear velocity in the world frame, angular velocity in the body frame, then 12
+    joints; ``physics_dt``, ``qpos``, ``qvel``, ``reset``, ``set_qvel``) is the shared
+    :class:`~bfc.envs.mujoco_batched.backend.StateBackend`; a Go1 backend adds the PD law and its parameters.
+    """
 
     def set_params(self, ids: torch.Tensor, params: PhysicsParams) -> None:
         """Set the physical parameters of envs ``ids`` (``[n]``)."""

@@ -15,9 +15,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch
 
 from bfc.envs.registry import resolve_entry_point
+from bfc.envs.single import reset_one, step_one
 from bfc.envs.walkers.surface import MujocoSurface
 
 __all__ = ["WalkerGymEnv"]
@@ -63,23 +63,11 @@ class WalkerGymEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Reset the env; with ``seed``, Gymnasium's reset noise for that seed."""
-        super().reset(seed=seed)
-        if seed is None:
-            seed = int(self.np_random.integers(2**31 - 1))
-        obs = self.batched.reset(seed=seed)
-        return obs[0].cpu().numpy().astype(np.float64), {}
+        return reset_one(self, self.batched, seed, np.float64)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Step the env (the observation reached is returned on the last step of an episode)."""
-        out = self.batched.step(torch.as_tensor(np.asarray(action, dtype=np.float64)).reshape(1, -1))
-        info = {key: float(value.reshape(-1)[0]) for key, value in out.log.items()}
-        return (
-            out.final_obs[0].cpu().numpy().astype(np.float64),
-            float(out.reward[0]),
-            bool(out.terminated[0]),
-            bool(out.truncated[0]),
-            info,
-        )
+        return step_one(self.batched, action, np.float64)
 
     def close(self) -> None:
         """Release the batched env."""
