@@ -211,7 +211,7 @@ def evaluate_command(
     console.print(table)
     if "stabilise" in summary:
         s = summary["stabilise"]
-        console.print("energy to stabilise (|F dx|) by initial angle:")
+        console.print("energy to stabilise (sum |F xdot' tau|) by initial angle:")
         for angle, energy, ok in zip(s["angles"], s["energy_abs"], s["stabilised"], strict=True):
             console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{'' if ok else '  (not stabilised)'}")
     console.print(f"written to {Path(run) / 'eval'}")

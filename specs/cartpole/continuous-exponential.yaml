@@ -17,14 +17,16 @@ barriers:
     weight: auto
     hdot: difference
 # TD3 as in the paper; rl-baselines3-zoo's TD3 Pendulum-v1 settings (gamma 0.98, lr 1e-3, Gaussian noise 0.1,
-# train_freq 1), with a shorter random warm-up (5k of the 30k steps) and net [256, 256] (zoo: [400, 300]) so
-# that 15 runs fit this 2-core machine. Periodic evaluation every 2k steps feeds the time-to-target curves.
+# train_freq 1), with a shorter random warm-up (5k steps) and net [256, 256] (zoo: [400, 300]) so that 15 runs
+# fit a 2-core machine. Budget: one vanilla run (seed 0, 2026-12-16) had a deterministic eval return of 60-140
+# (of 500) at 30k steps and about 500 from 50k-76k steps on, so 100k. Periodic evaluation every 5k steps
+# feeds the time-to-target curves.
 trainer:
   algo: sb3.td3
-  timesteps: 30000
-  checkpoint_every: 5000
+  timesteps: 100000
+  checkpoint_every: 10000
   action_noise: 0.1
-  eval_every: 2000
+  eval_every: 5000
   eval_episodes: 5
   hyperparameters: {learning_starts: 5000, batch_size: 256, learning_rate: 0.001, gamma: 0.98, buffer_size: 200000}
   policy_kwargs: {net_arch: [256, 256]}
