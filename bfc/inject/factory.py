@@ -117,13 +117,16 @@ def make_rsl_rl_env(
 ) -> Any:  # noqa: ANN401 - RslRlVecEnv
     """Build the spec's batched bfc env as an rsl-rl ``VecEnv`` with the barrier added on ``device``.
 
+    ``kwargs`` are env constructor kwargs (they replace the spec's ``env.kwargs`` entries); the spec is resolved
+    against the env they build.
+
     Raises:
         BfcSpecError: The spec's env is not a batched bfc env.
     """
     from bfc.envs.registry import batched_env_ids, make_batched_env
     from bfc.inject.rsl_rl import RslRlVecEnv
 
-    compiled = _compiled(spec)
+    compiled = _compiled(spec, kwargs)  # resolved against the env these kwargs build, like make_env
     env_spec = compiled.resolved.env
     if env_spec.id not in batched_env_ids():
         raise BfcSpecError(
@@ -132,7 +135,7 @@ def make_rsl_rl_env(
             field="env.id",
             fix="use an SB3 trainer for Gymnasium envs, or a bfc/ batched env",
         )
-    env = make_batched_env(env_spec, num_envs=num_envs, device=device, **kwargs)
+    env = make_batched_env(env_spec, num_envs=num_envs, device=device)  # env_spec.kwargs holds the kwargs
     check_width(int(env.num_obs), compiled, f"batched env {env_spec.id!r}")
     return RslRlVecEnv(
         env, compiled.barrier, shaping=_shaping(compiled, shaping), cfg={"spec_hash": compiled.resolved.content_hash()}
