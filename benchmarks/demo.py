@@ -66,7 +66,7 @@ def compile_one(spec: Path) -> tuple[Path, subprocess.CompletedProcess[str]]:
 
 def compile_all() -> Step:
     """``bfc compile`` every bundled spec, as many at a time as there are CPUs."""
-    specs = sorted(p.relative_to(REPO) for p in (REPO / "specs").glob("*/*.yaml"))
+    specs = sorted(p.relative_to(REPO) for p in (REPO / "specs").rglob("*.yaml"))
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         results = list(pool.map(compile_one, specs))
     failed = [(spec, done) for spec, done in results if done.returncode != 0]
