@@ -128,23 +128,18 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        # A unique temp name: two processes writing one report never share a temp file.
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     except OSError as e:
         raise _write_error(path, e) from e
-    try:
+
+    def write(_: Path) -> None:
         try:
             _write_all(fd, data)
-            os.fsync(fd)
         finally:
             os.close(fd)
-        os.replace(tmp, path)
-    except BaseException as e:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(e, OSError):
-            raise _write_error(path, e) from e
-        raise
-    _fsync_dir(path.parent)
+
+    durable_save(path, write, tmp=Path(name))
 
 
 def package_versions() -> dict[str, str]:
@@ -168,16 +163,22 @@ def write_json_atomic(path: Path, data: Any) -> None:  # noqa: ANN401 - any JSON
     atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
 
 
-def durable_save(path: Path, save: Callable[[Path], None]) -> None:
+def durable_save(path: Path, save: Callable[[Path], None], tmp: Path | None = None) -> None:
     """Let ``save`` write a temp file beside ``path``; fsync it, rename it over ``path``, fsync the directory.
 
     For files a library writes itself (SB3's ``model.save``, ``torch.save``), which would otherwise be written in
     place (a kill leaves half a file) and left in the page cache (a power cut can leave a short file after rename).
 
+    Args:
+        path: The file to write.
+        save: Writes the file's content to the path it is given.
+        tmp: The temp file (default ``.<name>.tmp`` beside ``path``; :func:`atomic_write_bytes` passes a unique one).
+
     Raises:
         BfcError: Writing failed with an OSError (disk full, ...); the temp file is removed, ``path`` unchanged.
     """
-    tmp = path.with_name(f".{path.name}.tmp")
+    if tmp is None:
+        tmp = path.with_name(f".{path.name}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         save(tmp)
