@@ -8,17 +8,17 @@ env of our own declares it through a ``bfc_env_info()`` method returning :class:
 from __future__ import annotations
 
 import difflib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from bfc.errors import BfcSpecError
-from bfc.robot import RobotDescription
+from bfc.robot import JointLimits, RobotDescription
 from bfc.spec.models import EnvSpec
 
-__all__ = ["EnvInfo", "JointSlot", "describe_gym_env", "make_gym_env", "probe_env"]
+__all__ = ["EnvInfo", "JointSlot", "describe_gym_env", "joint_slots", "make_gym_env", "probe_env"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +57,12 @@ class EnvInfo:
     """Names of the observation entries, when the env documents them."""
     reset_obs: tuple[float, ...] | None = None
     """Observation after ``reset(seed=0)``, used as the nominal value of raw indices."""
+
+
+def joint_slots(joints: Iterable[JointLimits]) -> dict[str, JointSlot]:
+    """The observation slot of every joint that has one (``obs_index`` set), by name, scale 1 and no offset."""
+    observed = (j for j in joints if j.obs_index is not None)
+    return {j.name: JointSlot(obs_index=j.obs_index, obs_vel_index=j.obs_vel_index) for j in observed}
 
 
 def _unknown_env_error(env_id: str, known: list[str]) -> BfcSpecError:
@@ -162,9 +168,7 @@ def describe_gym_env(env: Any, env_id: str) -> EnvInfo:  # noqa: ANN401 - a gymn
         from bfc.robot import describe_env
 
         description = describe_env(env)
-        for joint in description.joints:
-            if joint.obs_index is not None:
-                joints[joint.name] = JointSlot(obs_index=joint.obs_index, obs_vel_index=joint.obs_vel_index)
+        joints = joint_slots(description.joints)
     obs, _ = env.reset(seed=0)
     return EnvInfo(
         env_id=env_id,

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import torch
 
-from bfc.compiler.env_info import EnvInfo, JointSlot
+from bfc.compiler.env_info import EnvInfo, joint_slots
 from bfc.envs.batched import BatchedStep
 from bfc.robot import JointLimits, RobotDescription
 
@@ -114,7 +114,7 @@ class PointMassEnv:
             obs_dim=self.num_obs,
             dt=self.dt,
             dt_source="PointMassEnv.dt",
-            joints={j.name: JointSlot(obs_index=j.obs_index, obs_vel_index=j.obs_vel_index) for j in joints},
+            joints=joint_slots(joints),
             description=RobotDescription(
                 source="bfc/PointMass", kind="gym", joints=joints, nominal_source="arena centre"
             ),

@@ -40,7 +40,7 @@ from typing import Any
 import torch
 from gymnasium.utils import seeding
 
-from bfc.compiler.env_info import EnvInfo, JointSlot
+from bfc.compiler.env_info import EnvInfo, joint_slots
 from bfc.envs.mujoco_batched.backend import StateBackend, check_backend_name
 from bfc.envs.mujoco_batched.env import MujocoBatchedEnv, TaskStep
 from bfc.envs.mujoco_batched.randomization import ModelFieldRandomizer, check_ranges
@@ -281,17 +281,12 @@ class WalkerEnv(MujocoBatchedEnv):
 
         surface = MujocoSurface(self.task, self.model, self.fullpath)
         description = describe_env(surface, source=self.env_id)  # type: ignore[arg-type]
-        joints = {
-            j.name: JointSlot(obs_index=j.obs_index, obs_vel_index=j.obs_vel_index)
-            for j in description.joints
-            if j.obs_index is not None
-        }
         return EnvInfo(
             env_id=self.env_id,
             obs_dim=self.num_obs,
             dt=self.dt,
             dt_source=f"{type(self).__name__}.dt (frame_skip {self.frame_skip} x {self.physics.physics_dt} s)",
-            joints=joints,
+            joints=joint_slots(description.joints),
             description=description,
             obs_names=self.obs_names,
             reset_obs=tuple(float(v) for v in surface.reset_obs(seed=0)),
