@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from bfc.compiler.compile import compile_barrier
-from bfc.compiler.lock import read_lock, write_json_atomic
+from bfc.compiler.lock import read_lock
 from bfc.errors import BfcError
 from bfc.evaluate.episode import run_episodes
-from bfc.train.rundir import RunDir
+from bfc.train.rundir import RunDir, write_json_atomic
 
 __all__ = ["STABILISE_ANGLES", "energy_to_stabilise", "evaluate_run", "load_policy", "stabilise_protocol"]
 

@@ -30,11 +30,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from bfc.compiler.lock import write_json_atomic
 from bfc.errors import BfcError
 from bfc.spec.load import LoadedSpec, load_spec, parse_spec
 from bfc.train.executor import Executor, Job, JobResult, make_executor, train_command
-from bfc.train.rundir import RunDir, atomic_write_text
+from bfc.train.rundir import RunDir, atomic_write_text, write_json_atomic
 
 __all__ = [
     "DEFAULT_METRIC",
