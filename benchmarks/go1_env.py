@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 import torch
 from mujoco import rollout
+from timing import sync, time_warp_steps  # benchmarks/timing.py, beside this script
 
 from bfc.envs.go1.env import Go1VelocityEnv
 from bfc.envs.go1.model import DEFAULT_POSE
@@ -35,11 +36,6 @@ WARP_GPU_STEPS = 100
 """Policy steps timed per N for warp on a GPU."""
 
 
-def _sync(device: torch.device) -> None:
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-
-
 def time_env(
     n: int, steps: int, pd_in_physics: bool = True, backend: str = "mujoco", device: torch.device | None = None
 ) -> float:
@@ -50,11 +46,11 @@ def time_env(
     env.reset(seed=0)
     for _ in range(3):
         env.step(torch.randn(n, 12, generator=generator, device=device))
-    _sync(device)
+    sync(device)
     start = time.perf_counter()
     for _ in range(steps):
         env.step(torch.randn(n, 12, generator=generator, device=device))
-    _sync(device)
+    sync(device)
     elapsed = time.perf_counter() - start
     env.close()
     return n * steps / elapsed
@@ -62,8 +58,6 @@ def time_env(
 
 def time_raw_warp(n: int, steps: int, device: torch.device) -> float:
     """Physics steps per second of ``4 steps`` bare ``mujoco_warp.step`` calls on the env's own batched model."""
-    import mujoco_warp
-
     env = Go1VelocityEnv(num_envs=n, device=device, domain_rand=True, backend="warp")
     backend = env.physics
     generator = torch.Generator(device=device).manual_seed(0)
@@ -71,16 +65,7 @@ def time_raw_warp(n: int, steps: int, device: torch.device) -> float:
     default = torch.tensor(DEFAULT_POSE, dtype=torch.float32, device=device)
     targets = default + scale * torch.randn(steps, n, 12, generator=generator, device=device)
     nstep = steps * env.decimation
-    with backend._scope():
-        mujoco_warp.step(backend._model, backend._data)  # warm-up
-        _sync(device)
-        start = time.perf_counter()
-        for t in range(steps):
-            backend._ctrl.copy_(targets[t])
-            for _ in range(env.decimation):
-                mujoco_warp.step(backend._model, backend._data)
-        _sync(device)
-        elapsed = time.perf_counter() - start
+    elapsed = time_warp_steps(backend, targets, env.decimation, device)
     env.close()
     return n * nstep / elapsed
 

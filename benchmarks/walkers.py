@@ -40,6 +40,7 @@ import numpy as np
 import torch
 import yaml
 from mujoco import rollout
+from timing import sync, time_warp_steps  # benchmarks/timing.py, beside this script
 
 import bfc.envs  # noqa: F401 - registers the walkers
 from bfc.envs.registry import make_batched_env
@@ -47,11 +48,6 @@ from bfc.spec.models import EnvSpec
 
 WALKERS = ("HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid")
 SPEC = Path(__file__).resolve().parents[1] / "specs" / "walkers" / "ppo" / "halfcheetah-exp.yaml"
-
-
-def _sync(device: torch.device) -> None:
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
 
 
 def _make(walker: str, n: int, backend: str, device: torch.device):  # noqa: ANN202 - a WalkerEnv
@@ -77,12 +73,12 @@ def time_env(walker: str, n: int, seconds: float, backend: str, device: torch.de
     env.reset(seed=0)
     for _ in range(3):
         env.step(actions())
-    _sync(device)
+    sync(device)
     steps, start = 0, time.perf_counter()
     while steps < 3 or time.perf_counter() - start < seconds:
         env.step(actions())
         steps += 1
-    _sync(device)
+    sync(device)
     elapsed = time.perf_counter() - start
     env.close()
     return n * steps / elapsed, steps
@@ -112,22 +108,11 @@ def time_raw_rollout(walker: str, n: int, steps: int, nthread: int) -> float:
 
 def time_raw_warp(walker: str, n: int, steps: int, device: torch.device) -> float:
     """Env steps per second of ``steps x frame_skip`` bare ``mujoco_warp.step`` calls on the env's own model."""
-    import mujoco_warp
-
     env = _make(walker, n, "warp", device)
     backend = env.physics
     low, high = env.action_low.float(), env.action_high.float()
     controls = low + (high - low) * torch.rand(steps, n, env.num_actions, device=backend.device)
-    with backend._scope():
-        mujoco_warp.step(backend._model, backend._data)  # warm-up
-        _sync(device)
-        start = time.perf_counter()
-        for t in range(steps):
-            backend.ctrl.copy_(controls[t])
-            for _ in range(env.frame_skip):
-                mujoco_warp.step(backend._model, backend._data)
-        _sync(device)
-        elapsed = time.perf_counter() - start
+    elapsed = time_warp_steps(backend, controls, env.frame_skip, device)
     env.close()
     return n * steps / elapsed
 
