@@ -22,9 +22,6 @@ from bfc.train.config import TrainerSpec
 from bfc.train.distributed import World
 from bfc.train.rundir import RunDir, durable_save
 
-EVAL_SEED = 20_000
-"""Seed of every periodic evaluation's reset (as :data:`bfc.evaluate.episode.EVAL_SEED` for SB3 runs)."""
-
 __all__ = ["DEFAULT_RSL_RL_CFG", "rsl_rl_config", "train_rsl_rl"]
 
 DEFAULT_RSL_RL_CFG: dict[str, Any] = {
@@ -257,6 +254,7 @@ class _PeriodicEval:
     def __call__(self, runner: Any, step: int) -> None:  # noqa: ANN401 - OnPolicyRunner
         """Evaluate the runner's current policy and append the rows (then put the policy back in train mode)."""
         from bfc.envs.registry import make_eval_batched_env
+        from bfc.evaluate.episode import EVAL_SEED  # the seeds of SB3's periodic evaluations too
         from bfc.inject.rsl_rl import RslRlVecEnv, run_policy_episodes
 
         if self.env is None:
