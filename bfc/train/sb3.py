@@ -43,15 +43,6 @@ def _metered_env(compiled: CompiledSpec, shaping: bool) -> Any:  # noqa: ANN401
     return EpisodeMetrics(make_env(compiled, shaping=shaping), compiled.barrier)
 
 
-def _save_atomic(save: Any, path: Path) -> None:  # noqa: ANN401 - a callable writing to a path
-    """Let SB3 write to a temp name in the same directory, fsync, then rename (SB3 itself writes in place).
-
-    Raises:
-        BfcError: The disk is full (or another OSError); no temp file is left.
-    """
-    durable_save(path, save)
-
-
 def _callback(
     run: RunDir, trainer: TrainerSpec, progress: TrainingProgress, compiled: CompiledSpec, shaping: bool
 ) -> Any:  # noqa: ANN401
@@ -122,11 +113,11 @@ def _callback(
             step = int(self.num_timesteps)
             path = run.checkpoint_path(step)
             run.unseal_checkpoint(step)
-            _save_atomic(self.model.save, path)
+            durable_save(path, self.model.save)
             files = [path]
             if hasattr(self.model, "replay_buffer") and self.model.replay_buffer is not None:
                 files.append(path.with_suffix(".buffer.pkl"))
-                _save_atomic(self.model.save_replay_buffer, files[-1])
+                durable_save(files[-1], self.model.save_replay_buffer)
             run.seal_checkpoint(step, files)  # last: a resume trusts the checkpoint only with its hashes
             run.prune_checkpoints(keep=2)
             run.write_csv()
@@ -205,7 +196,7 @@ def train_sb3(
                 tb_log_name="sb3",
                 log_interval=1 if trainer.algo != "sb3.ppo" else 1,
             )
-    _save_atomic(model.save, run.final_model)
+    durable_save(run.final_model, model.save)
     run.write_csv()
     run.update_info(timesteps_done=int(model.num_timesteps))
     callback.account()
