@@ -15,11 +15,9 @@ manifest is complete, and an edit to any of its files is refused at deploy time.
 from __future__ import annotations
 
 import copy
-import os
-import tempfile
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +37,7 @@ from bfc.deploy.manifest import (
     sha256_file,
 )
 from bfc.errors import BfcError
+from bfc.train.rundir import durable_save
 
 __all__ = ["FORMATS", "ONNX_OPSET", "export_run", "load_actor"]
 
@@ -47,20 +46,6 @@ ONNX_OPSET = 18
 """rsl-rl's export opset; onnxruntime 1.31 runs it."""
 _FILES = {"torchscript": "policy.pt", "onnx": "policy.onnx"}
 _FOLD_TOLERANCE = 1e-4
-
-
-def _atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """Call ``write(tmp)`` for a temp path beside ``path``, then rename it over ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def _checkpoint(run: Any) -> Path:  # noqa: ANN401 - a RunDir
@@ -308,7 +293,7 @@ def export_run(
         policy=files,
     )
     text = manifest.with_digest().to_json()
-    _atomic(out / MANIFEST_NAME, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    durable_save(out / MANIFEST_NAME, lambda tmp: tmp.write_text(text, encoding="utf-8"), unique_tmp=True)
     return out
 
 
@@ -326,7 +311,7 @@ def _write_policies(
     if "torchscript" in formats:
         path = out / _FILES["torchscript"]
         scripted = torch.jit.script(jit_module)
-        _atomic(path, lambda tmp: scripted.save(str(tmp)))
+        durable_save(path, lambda tmp: scripted.save(str(tmp)), unique_tmp=True)
         files["torchscript"] = PolicyFile(file=path.name, sha256=sha256_file(path))
     if "onnx" in formats:
         path = out / _FILES["onnx"]
@@ -344,7 +329,7 @@ def _write_policies(
                 dynamo=False,
             )
 
-        _atomic(path, write_onnx)
+        durable_save(path, write_onnx, unique_tmp=True)
         files["onnx"] = PolicyFile(file=path.name, sha256=sha256_file(path), opset=ONNX_OPSET)
     return files
 

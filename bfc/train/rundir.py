@@ -126,20 +126,15 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     Raises:
         BfcError: The write failed (disk full, ...); the temp file is removed and ``path`` is unchanged.
     """
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        # A unique temp name: two processes writing one report never share a temp file.
-        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as e:
-        raise _write_error(path, e) from e
 
-    def write(_: Path) -> None:
+    def write(tmp: Path) -> None:
+        fd = os.open(tmp, os.O_WRONLY | os.O_TRUNC)
         try:
             _write_all(fd, data)
         finally:
             os.close(fd)
 
-    durable_save(path, write, tmp=Path(name))
+    durable_save(path, write, unique_tmp=True)  # two processes writing one report never share a temp file
 
 
 def package_versions() -> dict[str, str]:
@@ -163,7 +158,7 @@ def write_json_atomic(path: Path, data: Any) -> None:  # noqa: ANN401 - any JSON
     atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
 
 
-def durable_save(path: Path, save: Callable[[Path], None], tmp: Path | None = None) -> None:
+def durable_save(path: Path, save: Callable[[Path], None], unique_tmp: bool = False) -> None:
     """Let ``save`` write a temp file beside ``path``; fsync it, rename it over ``path``, fsync the directory.
 
     For files a library writes itself (SB3's ``model.save``, ``torch.save``), which would otherwise be written in
@@ -172,15 +167,23 @@ def durable_save(path: Path, save: Callable[[Path], None], tmp: Path | None = No
     Args:
         path: The file to write.
         save: Writes the file's content to the path it is given.
-        tmp: The temp file (default ``.<name>.tmp`` beside ``path``; :func:`atomic_write_bytes` passes a unique one).
+        unique_tmp: Use a fresh ``.<name>.<random>.tmp`` (for files several processes may write) instead of
+            ``.<name>.tmp``.
 
     Raises:
         BfcError: Writing failed with an OSError (disk full, ...); the temp file is removed, ``path`` unchanged.
     """
-    if tmp is None:
-        tmp = path.with_name(f".{path.name}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
+        if unique_tmp:
+            fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            os.close(fd)
+            tmp = Path(name)
+        else:
+            tmp = path.with_name(f".{path.name}.tmp")
+    except OSError as e:
+        raise _write_error(path, e) from e
+    try:
         save(tmp)
         fd = os.open(tmp, os.O_RDONLY)
         try:
