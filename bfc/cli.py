@@ -214,6 +214,15 @@ def evaluate_command(
         console.print("energy to stabilise (sum |F xdot' tau|) by initial angle:")
         for angle, energy, ok in zip(s["angles"], s["energy_abs"], s["stabilised"], strict=True):
             console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{'' if ok else '  (not stabilised)'}")
+    if "tracking" in summary:
+        t = summary["tracking"]
+        console.print(f"tracking at fixed commands ({t['settle_s']:g} s to settle, {t['duration_s']:g} s measured):")
+        for r in t["rows"]:
+            verdict = "fell" if r["fell"] else "tracks" if r["tracks"] else "does not track"
+            console.print(
+                f"  command {','.join(f'{c:g}' for c in r['command'])}: v_x {r['mean_forward_velocity']:.3f} m/s, "
+                f"|v_x - c_x| {r['tracking_error_vx']:.3f}, {r['energy_abs_per_step']:.3f} J per step ({verdict})"
+            )
     console.print(f"written to {Path(run) / 'eval'}")
     log = Path(run) / EVAL_LOG
     if log.is_file():  # rsl-rl runs: what rsl-rl printed while the policy was rebuilt

@@ -64,14 +64,17 @@ def load_rsl_rl_policy(info: dict[str, Any], env: Any, path: Path) -> Callable[[
 
 def evaluate_batched(
     run: RunDir, episodes: int, seed: int, backend: str | None = None
-) -> tuple[list[dict[str, Any]], str]:
+) -> tuple[list[dict[str, Any]], str, dict[str, Any]]:
     """Roll out ``episodes`` envs of the run's batched env, one episode each.
 
     ``backend`` replaces the run's physics backend (``mujoco`` / ``warp``): e.g. a policy trained on the GPU
     with warp, evaluated on MuJoCo's CPU backend, which is faster on a CPU and a sim-to-sim check as well.
+    An env that publishes a ``bfc_tracking_protocol`` (the Go1 velocity env) is also run through it
+    (:mod:`bfc.evaluate.tracking`), on a second env of one env per command.
 
     Returns:
-        The episode rows (env order) and the policy file used (relative to the run).
+        The episode rows (env order), the policy file used (relative to the run), and the summary's extra
+        sections (``{"tracking": {...}}`` or ``{}``).
     """
     from bfc.envs.registry import make_eval_batched_env
     from bfc.inject.rsl_rl import RslRlVecEnv, run_policy_episodes
@@ -86,10 +89,44 @@ def evaluate_batched(
     with quiet_into(run.root / EVAL_LOG):
         print(f"== bfc evaluate: {path.relative_to(run.root)}, {episodes} episode(s), seed {seed}")
         policy = load_rsl_rl_policy(info, env, path)
+    extra: dict[str, Any] = {}
     try:
         rows = run_policy_episodes(env, policy, seed)
+        protocol = getattr(batched, "bfc_tracking_protocol", None)
+        if protocol is not None:
+            extra["tracking"] = _tracking(env_spec, barrier, policy, dict(protocol), seed)
     finally:
-        close = getattr(batched, "close", None)
-        if close is not None:
-            close()
-    return [{"episode": r["env"], "seed": seed} | r for r in rows], str(path.relative_to(run.root))
+        _close(batched)
+    return [{"episode": r["env"], "seed": seed} | r for r in rows], str(path.relative_to(run.root)), extra
+
+
+def _close(batched: Any) -> None:
+    close = getattr(batched, "close", None)
+    if close is not None:
+        close()
+
+
+def _tracking(
+    env_spec: Any, barrier: Any, policy: Callable[[Any], Any], protocol: dict[str, Any], seed: int
+) -> dict[str, Any]:
+    """The tracking protocol's summary section: the protocol itself and one row per command."""
+    from bfc.envs.registry import make_eval_batched_env
+    from bfc.evaluate.tracking import TrackingProtocol, run_tracking
+
+    spec = TrackingProtocol(**protocol)
+    batched = make_eval_batched_env(env_spec, num_envs=len(spec.commands), episode_length_s=spec.episode_length_s)
+    try:
+        rows = run_tracking(batched, barrier, policy, spec, seed)
+        ranges = getattr(getattr(batched, "task", None), "command_ranges", None)
+    finally:
+        _close(batched)
+    if ranges is not None:
+        for row in rows:
+            pairs = zip(row["command"], ranges, strict=True)
+            row["inside_training_range"] = all(lo <= c <= hi for c, (lo, hi) in pairs)
+    return {
+        "settle_s": spec.settle_s,
+        "duration_s": spec.duration_s,
+        "tolerance": spec.tolerance,
+        "rows": rows,
+    }

@@ -4,7 +4,8 @@ Writes ``<run>/eval/episodes.csv`` and ``<run>/eval/summary.json``:
 
     {"episodes": K, "seed": s, "model": "final/model.zip",
      "mean": {metric: mean over episodes}, "std": {...}, "per_episode": [row, ...],
-     "stabilise": {...}}          # CartPole only: energy to stabilise vs initial angle
+     "stabilise": {...},          # CartPole only: energy to stabilise vs initial angle
+     "tracking": {...}}           # Go1 velocity only: tracking at fixed commands (bfc.evaluate.tracking)
 
 Episodes use seeds ``seed, seed + 1, ...`` (default 10_000, away from the training seeds); the env is
 built from the run's lock file, so evaluation needs neither the original spec nor its robot files.
@@ -165,9 +166,9 @@ def evaluate_run(
     if info["trainer"]["algo"].startswith("rsl_rl."):
         from bfc.evaluate.batched import evaluate_batched
 
-        rows, model_name = evaluate_batched(run, episodes, seed, backend=backend)
+        rows, model_name, sections = evaluate_batched(run, episodes, seed, backend=backend)
         physics = {"physics_backend": backend} if backend else {}
-        return _write_summary(run, rows, episodes, seed, model_name, extra=physics)
+        return _write_summary(run, rows, episodes, seed, model_name, extra=physics | sections)
     if backend is not None:
         raise BfcError(
             f"--backend {backend} applies to batched bfc envs (rsl-rl runs); {info['env_id']} has its own physics",

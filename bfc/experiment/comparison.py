@@ -193,6 +193,12 @@ def _paper_section(
         runs = {v: [r.eval_summary["stabilise"] for r in rs if r.eval_summary.get("stabilise")]
                 for v, rs in evaluated.items()}  # fmt: skip
         return {"stabilised_starts": paper_metrics.stabilised_starts(runs, reference, bootstrap_rng)}
+    if mode == "energy":
+        tracking = {v: [r.eval_summary["tracking"] for r in rs if r.eval_summary.get("tracking")]
+                    for v, rs in evaluated.items()}  # fmt: skip
+        if not any(tracking.values()):
+            return {}
+        return {"matched_tracking": paper_metrics.matched_tracking(tracking, reference, bootstrap_rng)}
     if mode != "velocity":
         return {}
     episodes = {
@@ -232,6 +238,11 @@ def _headline(
         what = (f"energy to stabilise over the {len(entry['common_angles'])} start(s) every run of both variants "
                 "stabilised, variant / reference")  # fmt: skip
         return entry["relative_energy"] | {"what": what, "common_starts": len(entry["common_angles"])}
+    if "matched_tracking" in paper:
+        rel = paper["matched_tracking"]["variants"][variant]["relative"]
+        what = ("energy per step sum |dq tau| at fixed velocity commands, over the runs that track each command, "
+                "mean over commands of variant / reference")  # fmt: skip
+        return rel | {"what": what}
     return _interval(point, low, high, n=len(finite_values(own)), reference_n=len(finite_values(ref))) | {
         "what": "eval energy per step sum |dq tau| / length, variant / reference"
     }

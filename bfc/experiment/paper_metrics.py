@@ -14,6 +14,10 @@ with Generators seeded per statistic (``rng(label)``), as in :mod:`bfc.experimen
 - **Energy at matched velocity**: the (velocity, energy) points of the periodic evaluations (training
   episodes for runs without any) in common velocity bins over the range every variant covers; per bin the
   mean energy, and the mean over shared bins of the per-bin ratio to the reference.
+- **Energy at matched tracking** (Go1 velocity): the runs' ``bfc evaluate`` tracking protocol (fixed commands,
+  :mod:`bfc.evaluate.tracking`); per command, the energy per step of the runs that *track* it (no fall, mean
+  ``|v_x - c_x|`` within the tolerance), and the mean over commands both variants track of the ratio to the
+  reference. A run that falls or stands still is counted in ``tracking`` and kept out of the energy.
 - **Time to target**: steps until a run's learning curve first reaches a fraction (50%, 80%) of the
   reference's final value (the last bin of its mean curve), with the count of runs that reached it.
 """
@@ -27,9 +31,12 @@ from typing import Any
 
 import numpy as np
 
+from bfc.experiment.statistics import as_float, finite_values
+
 __all__ = [
     "FRACTIONS",
     "VELOCITY_BINS",
+    "matched_tracking",
     "matched_velocity",
     "pooled_actuation",
     "stabilised_starts",
@@ -257,6 +264,86 @@ def matched_velocity(
             "bins_shared": int((np.isfinite(means) & np.isfinite(ref_means)).sum()),
             "relative": _interval(point, low, high, n=len(runs), reference_n=len(ref)),
         }
+    return out
+
+
+# ------------------------------------------------------------------------------------ matched tracking
+
+TRACKING_FIELDS = (
+    "mean_forward_velocity",
+    "tracking_error_vx",
+    "energy_abs_per_step",
+    "energy_per_meter",
+    "action_change",
+    "action_max",
+    "violation_fraction",
+)
+"""Per-command fields of a tracking row averaged over the runs that track that command."""
+
+
+def _command_key(command: Sequence[float]) -> str:
+    return ",".join(f"{float(c):g}" for c in command)
+
+
+def _tracking_energy(runs: Sequence[dict[str, dict[str, Any]]], command: str) -> float:
+    values = [r[command]["energy_abs_per_step"] for r in runs if command in r and r[command]["tracks"]]
+    return float(np.mean(values)) if values else math.nan
+
+
+def matched_tracking(tracking: dict[str, list[dict[str, Any]]], reference: str, rng: Rng) -> dict[str, Any]:
+    """Tracking and energy per command at fixed commands, and the energy ratio at matched tracking.
+
+    Args:
+        tracking: Per variant, the ``tracking`` section of each evaluated run's eval summary (``rows`` with
+            ``command``, ``tracks``, ``energy_abs_per_step`` and :data:`TRACKING_FIELDS`; ``tolerance``).
+        reference: The reference variant.
+        rng: Generator of a statistic by label.
+
+    Returns:
+        ``commands`` (``"vx,vy,yaw"`` keys), ``tolerance``, and per variant ``runs``, per command ``tracking``
+        (runs that track), ``fell``, the means of :data:`TRACKING_FIELDS` over the tracking runs, and
+        ``relative_energy`` (energy per step / the reference's, CI over runs); ``relative`` is the mean of the
+        per-command ratios over the commands both track, with its CI (runs resampled, all commands together).
+    """
+    by_variant = {
+        v: [{_command_key(row["command"]): row for row in section["rows"]} for section in sections]
+        for v, sections in tracking.items()
+    }
+    commands = list(dict.fromkeys(k for runs in by_variant.values() for run in runs for k in run))
+    tolerances = [section.get("tolerance") for sections in tracking.values() for section in sections]
+    ref = by_variant.get(reference, [])
+    out: dict[str, Any] = {"commands": commands, "tolerance": tolerances[0] if tolerances else None, "variants": {}}
+    for variant, runs in by_variant.items():
+        entry: dict[str, Any] = {"runs": len(runs), "commands": {}}
+        for command in commands:
+            rows = [r[command] for r in runs if command in r]
+            tracking_rows = [row for row in rows if row["tracks"]]
+            cell: dict[str, Any] = {
+                "runs": len(rows),
+                "tracking": len(tracking_rows),
+                "fell": sum(bool(row["fell"]) for row in rows),
+            }
+            for name in TRACKING_FIELDS:
+                values = finite_values([as_float(row.get(name)) for row in tracking_rows])
+                cell[name] = float(values.mean()) if values.size else math.nan
+
+            def one(a: Sequence[Any], b: Sequence[Any], command: str = command) -> float:
+                own, base = _tracking_energy(a, command), _tracking_energy(b, command)
+                return own / base if base > 0 else math.nan
+
+            point, low, high = _bootstrap_runs(runs, ref, one, rng(f"matched_tracking/{variant}/{command}"))
+            cell["relative_energy"] = _interval(point, low, high, n=len(tracking_rows))
+            entry["commands"][command] = cell
+
+        def mean_ratio(a: Sequence[Any], b: Sequence[Any]) -> float:
+            ratios = [_tracking_energy(a, c) / _tracking_energy(b, c) for c in commands]
+            ratios = [x for x in ratios if math.isfinite(x)]
+            return float(np.mean(ratios)) if ratios else math.nan
+
+        point, low, high = _bootstrap_runs(runs, ref, mean_ratio, rng(f"matched_tracking/{variant}"))
+        shared = [c for c in commands if math.isfinite(_tracking_energy(runs, c) / _tracking_energy(ref, c))]
+        entry["relative"] = _interval(point, low, high, n=len(runs), reference_n=len(ref), commands=shared)
+        out["variants"][variant] = entry
     return out
 
 

@@ -171,6 +171,40 @@ def _matched_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _tracking_section(s: dict[str, Any]) -> list[str]:
+    tracking = (s.get("paper") or {}).get("matched_tracking")
+    if not tracking:
+        return []
+    ref, tol = s["reference"], tracking.get("tolerance")
+    lines = ["", "### Energy at matched tracking (fixed commands)", "",
+             "`bfc evaluate`'s tracking protocol: one env per command (vx, vy, yaw rate), no randomisation, 2 s to "
+             f"settle, then 10 s measured. A run *tracks* a command when it does not fall and its mean |v_x − c_x| "
+             f"≤ {_fmt(tol)} m/s; the other columns average the runs that track (tracking/runs). Relative energy "
+             f"= energy per step / {ref}'s, 95% CI over runs.", "",
+             "| variant | command | tracking/runs (fell) | v_x (m/s) | abs(v_x − c_x) | energy per step (J) | J/m | "
+             "action change | max abs(action) | violation fraction | relative energy [95% CI] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for v in s["variants"]:
+        entry = tracking["variants"].get(v)
+        if not entry:
+            continue
+        for command, c in entry["commands"].items():
+            rel = "1 (reference)" if v == ref else _fmt_interval(c["relative_energy"])
+            lines.append(
+                f"| {v} | {command} | {c['tracking']}/{c['runs']} ({c['fell']}) | {_fmt(c['mean_forward_velocity'])} "
+                f"| {_fmt(c['tracking_error_vx'])} | {_fmt(c['energy_abs_per_step'])} | {_fmt(c['energy_per_meter'])} "
+                f"| {_fmt(c['action_change'])} | {_fmt(c['action_max'])} | {_fmt(c['violation_fraction'])} | {rel} |"
+            )
+    lines.append("")
+    for v in s["variants"]:
+        entry = tracking["variants"].get(v)
+        if entry and v != ref:
+            rel = entry["relative"]
+            shared = ", ".join(rel.get("commands") or []) or "none"
+            lines.append(f"- {v} / {ref}, mean over the commands both track ({shared}): {_fmt_interval(rel)}.")
+    return lines
+
+
 def _table_section(s: dict[str, Any]) -> list[str]:
     heads, fields = _table_header(s)
     ref, metric = s["reference"], s["curve_metric"]
@@ -207,7 +241,7 @@ def _table_section(s: dict[str, Any]) -> list[str]:
         f"- 95% CIs: percentile bootstrap over seeds, variant and {ref} resampled independently, {N_BOOT:,} "
         f"resamples (2,000 for the pooled and binned statistics), Generator seed {BOOT_SEED}.",
     ]
-    return lines + _matched_section(s)
+    return lines + _matched_section(s) + _tracking_section(s)
 
 
 def _plots_section(s: dict[str, Any]) -> list[str]:

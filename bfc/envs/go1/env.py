@@ -237,6 +237,7 @@ class Go1Env(MujocoBatchedEnv):
         self.params: PhysicsParams = nominal_params(n, self.kp, self.kd, dev)
         """The physical parameters each env currently runs with."""
         self._gravity = torch.tensor([[0.0, 0.0, -1.0]], device=dev)
+        self._fixed_commands: torch.Tensor | None = None
         self._reset_envs(self._all)
 
     # -- state ------------------------------------------------------------------------------------------------
@@ -276,6 +277,31 @@ class Go1Env(MujocoBatchedEnv):
     def _gravity_dir(self, n: int) -> torch.Tensor:
         return self._gravity.expand(n, 3)
 
+    def base_lin_vel(self) -> torch.Tensor:
+        """Trunk linear velocity in the body frame (m/s), as the reward terms see it. Shape: ``[N, 3]``."""
+        qpos, qvel = self._state()
+        return quat_rotate_inverse(qpos[:, 3:7], qvel[:, 0:3])
+
+    # -- commands ---------------------------------------------------------------------------------------------
+    def fix_commands(self, commands: torch.Tensor | None) -> None:
+        """Hold every env's command at ``commands`` (evaluation protocols); ``None`` resumes sampling.
+
+        The commands apply at once (the next observation carries them) and survive resets and the periodic
+        resampling. Args: ``commands`` of shape ``[N, 3]`` or ``[3]`` (then the same for every env).
+        """
+        if commands is None:
+            self._fixed_commands = None
+            return
+        fixed = torch.as_tensor(commands, dtype=torch.float32, device=self.device).expand(self.num_envs, 3).clone()
+        self._fixed_commands = fixed
+        self.commands[:] = fixed
+
+    def _new_commands(self, ids: torch.Tensor) -> torch.Tensor:
+        """Commands for envs ``ids``: the fixed ones when :meth:`fix_commands` set them, else a fresh draw."""
+        if self._fixed_commands is not None:
+            return self._fixed_commands[ids]
+        return self.task.sample_commands(int(ids.numel()), self.generator, self.device)
+
     # -- resets -----------------------------------------------------------------------------------------------
     def _reset_task(self, ids: torch.Tensor) -> None:
         n = int(ids.numel())
@@ -298,7 +324,7 @@ class Go1Env(MujocoBatchedEnv):
         qpos[:, 3] = 1.0
         qpos[:, 7:] = joints.to(**phys)
         self.physics.reset(ids, qpos, torch.zeros(n, self.physics.nv, **phys))
-        self.commands[ids] = self.task.sample_commands(n, self.generator, dev)
+        self.commands[ids] = self._new_commands(ids)
         self.actions[ids] = 0.0
         self.last_joint_vel[ids] = 0.0
         self.feet_air_time[ids] = 0.0
@@ -373,7 +399,7 @@ class Go1Env(MujocoBatchedEnv):
         running = ~done
         resample = torch.nonzero(running & (self.episode_length_buf % self._resample_steps == 0)).flatten()
         if resample.numel():
-            self.commands[resample] = self.task.sample_commands(int(resample.numel()), self.generator, self.device)
+            self.commands[resample] = self._new_commands(resample)
         if self.pushes:
             self._push(torch.nonzero(running & (self.episode_length_buf % self._push_steps == 0)).flatten())
 
@@ -454,6 +480,8 @@ class Go1VelocityEnv(Go1Env):
     """
 
     env_id = "bfc/Go1-Velocity"
+    bfc_tracking_protocol = {"commands": ((0.5, 0.0, 0.0), (1.0, 0.0, 0.0)), "settle_s": 2.0, "duration_s": 10.0}
+    """``bfc evaluate`` measures tracking at these fixed commands (see :mod:`bfc.evaluate.tracking`)."""
 
     def __init__(
         self,

@@ -21,3 +21,19 @@ def test_ppo_smoke_on_the_bundled_go1_spec(tmp_path):
                 "violation_fraction"):  # fmt: skip
         assert key in row and row[key] is not None
     assert any(run.tensorboard.rglob("events.out.tfevents*"))
+
+
+def test_evaluate_adds_the_tracking_protocol_for_the_velocity_env(tmp_path, monkeypatch):
+    from bfc.envs.go1.env import Go1VelocityEnv
+    from bfc.evaluate.evaluate import evaluate_run
+
+    short = {"commands": ((0.5, 0.0, 0.0), (1.0, 0.0, 0.0)), "settle_s": 0.1, "duration_s": 0.3}
+    monkeypatch.setattr(Go1VelocityEnv, "bfc_tracking_protocol", short)
+    spec = tiny_velocity_spec(tmp_path, num_envs=4, steps_per_env=8, iterations=1)
+    run = train(spec, out=tmp_path / "run", seed=0)
+    summary = evaluate_run(run.root, episodes=1)
+    tracking = summary["tracking"]
+    assert tracking["settle_s"] == 0.1 and [r["command"] for r in tracking["rows"]] == [[0.5, 0, 0], [1.0, 0, 0]]
+    for row in tracking["rows"]:
+        assert row["inside_training_range"] and (row["fell"] or row["steps"] == 15)
+        assert row["energy_abs_per_step"] >= 0.0 and not row["tracks"]  # one tiny iteration does not walk
