@@ -1,9 +1,12 @@
 # Go1 jump tracking (jumping to a commanded trunk height), shaped with an exponential barrier on all 12 joint angles.
+# The env, barrier and trainer follow the CPU recipe of velocity-exp.yaml (issue 15): 512 envs, [256, 128, 64]
+# networks, the same budget, so the three tasks compare at one budget. The task's own commands and reward
+# terms are the env's defaults (bfc.envs.go1.tasks).
 # Bounds: the intersection of the three published Go1 limit tables (URDF, MJCF, SDK; see
-# robots/go1/README.md): the range every source agrees the joint may reach. Nominal pose: the env's default
-# pose (hip -/+0.1, thigh 0.8/1.0, calf -1.5), which lies inside. The task reward is scaled by dt (legged_gym
-# style), so the barrier is too (scale_by_dt), or it would outweigh the task 60:1.
-env: {id: bfc/Go1-Jump, num_envs: 64}
+# robots/go1/README.md). The task reward is scaled by dt (legged_gym style), so the barrier is too; weight: auto
+# scales it to 0.1 of the task reward's magnitude under a random-action probe (at weight 1 its gamma * h alone
+# is close to the whole task reward), and hdot: difference is the unbiased rate.
+env: {id: bfc/Go1-Jump, num_envs: 512}
 robot: [../../robots/go1/go1.urdf, ../../robots/go1/go1.xml, ../../robots/go1/sdk_limits.yaml]
 shaping: true
 scale_by_dt: true
@@ -14,12 +17,21 @@ barriers:
     bounds: {from: robot, soft_factor: 0.95}
     delta: {a: 0.1, b: 10.0}
     gamma: 1.0
-    hdot: analytic
+    weight: auto
+    hdot: difference
 # rsl-rl PPO with legged_gym's / Isaac Lab's legged-robot defaults (24 steps per env per iteration, 5 epochs,
-# 4 mini-batches, lr 1e-3 adaptive with KL 0.01, entropy 0.01, [512, 256, 128] ELU, observation normalisation).
-# The paper used 4000 envs x 2500 iterations in Isaac Gym; 64 envs here suit 2 CPU cores.
+# 4 mini-batches, lr 1e-3 adaptive with KL 0.01, entropy 0.01, ELU, observation normalisation), except the
+# network: [256, 128, 64] instead of [512, 256, 128], which made the run 1.55x faster end to end here
+# (36,864 steps: 9 s against 14 s on 2 cores) because the PPO update is the larger half of an iteration on a CPU.
+# 512 envs x 24 steps = 12,288 steps per iteration; 1,200 iterations. The paper used 4000 envs x 2500
+# iterations in Isaac Gym.
 trainer:
   algo: rsl_rl.ppo
-  num_envs: 64
-  timesteps: 2000000
-  checkpoint_every: 153600
+  num_envs: 512
+  timesteps: 14745600
+  checkpoint_every: 1228800  # every 100 iterations: a stopped run resumes from here
+  eval_every: 2457600
+  eval_episodes: 4
+  hyperparameters:
+    actor: {hidden_dims: [256, 128, 64]}
+    critic: {hidden_dims: [256, 128, 64]}
