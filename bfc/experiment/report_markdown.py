@@ -92,6 +92,8 @@ def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
         "stabilise": "rel. energy to stabilise, common starts",
         "energy": "rel. energy per step (abs)",
     }
+    if mode == "energy" and (s.get("paper") or {}).get("matched_tracking"):
+        first["energy"] = "rel. energy per step at matched tracking"
     heads = ["variant", "seeds (eval)", f"{first[mode]} [95% CI]"]
     heads += {"velocity": ["rel. actuation coef., per-episode mean [95% CI]"],
               "stabilise": ["starts stabilised (runs)"], "energy": []}[mode]  # fmt: skip
@@ -219,6 +221,11 @@ def _table_section(s: dict[str, Any]) -> list[str]:
         lines.append("- Actuation coefficient, pooled: mean E / mean v² over all eval episodes of a variant (v an "
                      f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "
                      "per-episode mean of E / v² stays as a secondary column: one slow episode rules it.")  # fmt: skip
+    elif mode == "energy" and (s.get("paper") or {}).get("matched_tracking"):
+        lines.append("- The relative column is the energy per step Σ |dθ·τ| at fixed velocity commands, over the runs "
+                     "that track each command, mean over the commands both variants track (see 'Energy at matched "
+                     f"tracking' below; the paper's Go1 figure: 78% of {ref}'s energy). The absolute columns are "
+                     "the eval episodes' (random commands; an episode that falls early spends less).")  # fmt: skip
     elif mode == "energy":
         lines.append("- The env has no forward velocity to normalise by, so the relative column compares the eval "
                      "energy per step Σ |dθ·τ| / episode length (episodes that fall early spend less in all): "

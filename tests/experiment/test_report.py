@@ -51,6 +51,7 @@ def write_run(
     status: str = "finished",
     stabilise: dict[str, list] | None = None,
     velocity: bool = True,
+    tracking: dict[str, Any] | None = None,
 ) -> None:
     """A run directory with 20 training episodes, one per curve bin (at its middle), and an eval summary."""
     root.mkdir(parents=True)
@@ -68,6 +69,8 @@ def write_run(
         summary: dict[str, Any] = {"episodes": 2, "seed": 10_000, "mean": mean, "std": {}, "per_episode": [mean]}
         if stabilise is not None:
             summary["stabilise"] = stabilise
+        if tracking is not None:
+            summary["tracking"] = tracking
         (root / "eval").mkdir()
         (root / "eval" / "summary.json").write_text(json.dumps(summary))
 
@@ -356,6 +359,36 @@ def test_env_without_velocity_or_stabilise_compares_energy_per_step(tmp_path: Pa
     assert relative["mean"] == pytest.approx(per_step["exponential"] / per_step["vanilla"])
     assert (out / "energy_vs_return.png").stat().st_size > 0
     assert "rel. energy per step (abs)" in (out / "report.md").read_text()
+
+
+def _tracking(energy_at: dict[float, float | None]) -> dict[str, Any]:
+    """A tracking section: ``None`` energy marks a command the run falls at."""
+    rows = [{"command": [vx, 0.0, 0.0], "tracks": e is not None, "fell": e is None, "steps": 500,
+             "energy_abs_per_step": 9.0 if e is None else e, "mean_forward_velocity": vx, "tracking_error_vx": 0.05,
+             "energy_per_meter": 1.0, "action_change": 0.1, "action_max": 2.0, "violation_fraction": 0.0}
+            for vx, e in energy_at.items()]  # fmt: skip
+    return {"settle_s": 2.0, "duration_s": 10.0, "tolerance": 0.15, "rows": rows}
+
+
+def test_go1_runs_with_a_tracking_section_lead_with_energy_at_matched_tracking(tmp_path: Path) -> None:
+    out = tmp_path / "go1"
+    write_compare(out, ["vanilla", "exponential"], [0, 1])
+    energy = {"vanilla": [{0.5: 1.0, 1.0: 2.0}, {0.5: 1.0, 1.0: 2.0}],
+              "exponential": [{0.5: 0.7, 1.0: 1.6}, {0.5: 0.9, 1.0: None}]}  # fmt: skip
+    for variant, runs in energy.items():
+        for seed, at in enumerate(runs):
+            mean = {"energy_abs": 100.0, "length": 1000}
+            write_run(out / variant / f"seed_{seed}", variant, seed, ramp(1.0), mean, velocity=False,
+                      tracking=_tracking(at))  # fmt: skip
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    headline = summary["table"]["exponential"]["headline"]
+    assert headline["mean"] == pytest.approx(np.mean([0.8 / 1.0, 1.6 / 2.0]))  # the fallen run is left out at 1.0
+    assert "matched tracking" in headline["what"]
+    cell = summary["paper"]["matched_tracking"]["variants"]["exponential"]["commands"]["1,0,0"]
+    assert cell["tracking"] == 1 and cell["fell"] == 1
+    report = (out / "report.md").read_text()
+    assert "rel. energy per step at matched tracking" in report and "| exponential | 1,0,0 | 1/2 (1) |" in report
 
 
 def test_committed_runs_evaluated_before_their_policy_was_dropped_still_count(tmp_path: Path) -> None:
