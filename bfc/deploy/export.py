@@ -100,9 +100,16 @@ def load_actor(run_dir: str | Path, checkpoint: str | Path | None = None) -> tup
     except (OSError, RuntimeError, ValueError) as e:
         raise BfcError(f"cannot load the checkpoint ({e})", file=path, fix="re-train or pick another checkpoint") from e
     obs = TensorDict({"policy": torch.zeros(1, resolved.obs_dim)}, batch_size=[1])
-    groups = cfg["obs_groups"]
-    if any(g != ["policy"] for g in groups.values()):
-        raise BfcError(f"export expects the single 'policy' observation group, the run used {groups}", file=run.info)
+    # The critic may read a privileged group (simulation ground truth); the exported actor must read only the
+    # observation a robot can build.
+    if cfg["obs_groups"].get("actor") != ["policy"]:
+        raise BfcError(
+            f"export expects the actor to read the 'policy' observation group alone, the run used "
+            f"{cfg['obs_groups'].get('actor')}",
+            file=run.info,
+            field="trainer.hyperparameters.obs_groups.actor",
+        )
+    groups = {"actor": ["policy"]}
     num_actions = int(state["actor_state_dict"]["mlp." + _last_linear_key(state["actor_state_dict"])].shape[0])
     actor = actor_class(obs, groups, "actor", num_actions, **actor_cfg)
     actor.load_state_dict(state["actor_state_dict"], strict=True)

@@ -1,7 +1,10 @@
 """rsl-rl ``VecEnv`` adapter for bfc's batched torch envs, with the barrier added on the env's device.
 
 rsl-rl-lib 5.x conventions: ``get_observations()`` and ``step()`` return a ``TensorDict`` of observation
-groups (here one group, ``"policy"``); ``extras["time_outs"]`` flags time-outs for bootstrapping;
+groups: ``"policy"`` (the env's observation, which the barrier reads and a deploy bundle feeds), and
+``"privileged"`` where the env has ``privileged_obs()`` (ground truth a robot cannot measure, for an
+asymmetric critic: ``obs_groups: {actor: [policy], critic: [policy, privileged]}``); ``extras["time_outs"]``
+flags time-outs for bootstrapping;
 ``extras["log"]`` holds values to log, under keys containing ``"/"`` (logged as they are).
 
 Logged per step (means over envs): ``step/reward_vanilla``, ``step/reward_barrier``, its two parts
@@ -26,7 +29,10 @@ from bfc.barrier.compiled import Barrier
 from bfc.envs.batched import BatchedEnv
 from bfc.metrics.episode import episode_row
 
-__all__ = ["VELOCITY_KEY", "RslRlVecEnv", "run_policy_episodes"]
+__all__ = ["PRIVILEGED_GROUP", "VELOCITY_KEY", "RslRlVecEnv", "run_policy_episodes"]
+
+PRIVILEGED_GROUP = "privileged"
+"""Observation group of an env's ``privileged_obs()`` (critic-only: never exported)."""
 
 VELOCITY_KEY = "x_velocity"
 """The env log entry read as the forward velocity of episode rows (Gymnasium's walkers' ``info`` name)."""
@@ -68,6 +74,8 @@ class RslRlVecEnv(VecEnv):
         self.total_steps = 0
         """Env steps taken, all envs together."""
         self._obs = env.reset()
+        self._privileged_fn = getattr(env, "privileged_obs", None)
+        self._privileged = self._privileged_fn() if self._privileged_fn is not None else None
         n = self.num_envs
         self._lengths = torch.zeros(n, dtype=torch.long, device=self.device)
         self._prev_actions = torch.zeros(n, env.num_actions, device=self.device)
@@ -115,8 +123,20 @@ class RslRlVecEnv(VecEnv):
         # rsl-rl randomises episode lengths at start (init_at_random_ep_len); pass it through.
         self.env.episode_length_buf = value
 
+    @property
+    def groups(self) -> tuple[str, ...]:
+        """The observation groups this env hands rsl-rl."""
+        return ("policy",) if self._privileged is None else ("policy", PRIVILEGED_GROUP)
+
     def _wrap(self, obs: torch.Tensor) -> TensorDict:
-        return TensorDict({"policy": obs}, batch_size=[self.num_envs], device=self.device)
+        groups = {"policy": obs}
+        if self._privileged is not None:
+            groups[PRIVILEGED_GROUP] = self._privileged
+        return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
+
+    def _refresh_privileged(self) -> None:
+        if self._privileged_fn is not None:
+            self._privileged = self._privileged_fn()
 
     def get_observations(self) -> TensorDict:
         """Current observations, group ``"policy"`` of shape ``[N, num_obs]``."""
@@ -125,6 +145,7 @@ class RslRlVecEnv(VecEnv):
     def reset(self) -> TensorDict:
         """Reset every env."""
         self._obs = self.env.reset()
+        self._refresh_privileged()
         for value in self._episode_sums.values():
             value.zero_()
         self._lengths.zero_()
@@ -177,6 +198,7 @@ class RslRlVecEnv(VecEnv):
                     log[f"episode/{key}"] = value[finished].clone()
                 value[finished] = 0.0
         self._obs = out.obs
+        self._refresh_privileged()  # of the state out.obs observes (after auto-reset)
         self._lengths += 1
         self._lengths[finished] = 0
         extras = {"time_outs": out.truncated, "log": log}

@@ -17,6 +17,7 @@ from typing import Any
 
 from bfc import __version__
 from bfc.compiler.compile import CompiledSpec
+from bfc.errors import BfcSpecError
 from bfc.store.atomic import durable_save
 from bfc.store.rundir import RunDir
 from bfc.train import distributed
@@ -114,6 +115,31 @@ def rsl_rl_config(trainer: TrainerSpec, file: str | Path | None = None) -> dict[
     return cfg
 
 
+def _check_obs_groups(obs_groups: dict[str, list[str]], available: tuple[str, ...], spec: Path) -> None:
+    """Every group the config's observation sets name must be one the env provides (rsl-rl raises otherwise).
+
+    Raises:
+        BfcSpecError: A set names a group the env lacks, or the actor reads a privileged group.
+    """
+    field = "trainer.hyperparameters.obs_groups"
+    for obs_set, groups in obs_groups.items():
+        missing = [g for g in groups if g not in available]
+        if missing:
+            raise BfcSpecError(
+                f"{obs_set} reads observation group(s) {missing}, and this env provides {list(available)}",
+                file=spec,
+                field=f"{field}.{obs_set}",
+                fix=f"use groups from {list(available)}",
+            )
+    if obs_groups.get("actor", ["policy"]) != ["policy"]:
+        raise BfcSpecError(
+            f"the actor reads {obs_groups['actor']}: a deployed policy can only be fed the 'policy' group",
+            file=spec,
+            field=f"{field}.actor",
+            fix="set actor: [policy]; give privileged groups to the critic only",
+        )
+
+
 def _save_checkpoint(runner: Any, path: Path, extra: dict[str, Any]) -> None:  # OnPolicyRunner
     """Write the runner's state durably (temp file, fsync, rename; see :func:`bfc.store.atomic.durable_save`).
 
@@ -206,6 +232,7 @@ def train_rsl_rl(
             distributed.init_cpu_process_group(world)
 
     env = make_rsl_rl_env(compiled, shaping=shaping, num_envs=num_envs, device=device)
+    _check_obs_groups(cfg["obs_groups"], env.groups, compiled.loaded.path)
     if world.distributed:
         # Every rank's env starts from its own seed (the envs seed their generator with 0 when built).
         env.env.reset(seed=seed + world.rank)

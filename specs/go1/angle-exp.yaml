@@ -33,5 +33,10 @@ trainer:
   eval_every: 2457600
   eval_episodes: 4
   hyperparameters:
+    # Asymmetric actor-critic: the critic also reads the env's privileged group (body velocity, trunk height,
+    # foot contacts, friction, added mass); the actor, and so the deploy bundle, reads only the 45 observations
+    # a Go1 can build. Without it both variants stood still for 200 iterations (tracking_lin_vel 0.008 per
+    # step of 0.02), with it see results/go1/velocity-cpu.
+    obs_groups: {actor: [policy], critic: [policy, privileged]}
     actor: {hidden_dims: [256, 128, 64]}
     critic: {hidden_dims: [256, 128, 64]}

@@ -56,6 +56,7 @@ from bfc.robot.env_info import EnvInfo, JointSlot, tile_obs_groups
 
 __all__ = [
     "OBS_GROUPS",
+    "PRIVILEGED_OBS_NAMES",
     "OBS_NAMES",
     "OBS_NAMES_BY_TASK",
     "Go1AngleEnv",
@@ -71,6 +72,11 @@ ACTION_SCALE = 0.25
 HIP_ACTION_FACTOR = 0.5
 INIT_HEIGHT = 0.35
 """Trunk height at reset (m): the feet of the default pose start 1.5 to 2.5 cm above the floor."""
+PRIVILEGED_LIN_VEL_SCALE = 2.0
+"""Scale of the body velocity in :meth:`Go1Env.privileged_obs` (legged_gym's ``lin_vel`` observation scale)."""
+PRIVILEGED_OBS_NAMES = ("lin_vel_x", "lin_vel_y", "lin_vel_z", "base_height", "FR_contact", "FL_contact", "RR_contact",
+                        "RL_contact", "friction", "added_mass")  # fmt: skip
+"""Entries of :meth:`Go1Env.privileged_obs`."""
 TILT_LIMIT = 1.0
 """``|roll|`` or ``|pitch|`` beyond this (rad) terminates."""
 
@@ -276,6 +282,28 @@ class Go1Env(MujocoBatchedEnv):
 
     def _gravity_dir(self, n: int) -> torch.Tensor:
         return self._gravity.expand(n, 3)
+
+    def privileged_obs(self) -> torch.Tensor:
+        """Ground truth for an asymmetric critic (rsl-rl group ``"privileged"``), never part of the policy's input.
+
+        A real Go1 measures none of it directly, so the actor (and a deploy bundle) does without; a critic that
+        sees it predicts the tracking reward, and so the advantage, much better than one that must infer the
+        body's velocity from joint states (Isaac Lab's and legged_gym's privileged critics do the same).
+        Entries (:data:`PRIVILEGED_OBS_NAMES`): body-frame linear velocity x 2 (legged_gym's scale), trunk height
+        above the floor, the four feet's contact flags, floor friction and added trunk mass. Shape: ``[N, 10]``.
+        """
+        qpos, qvel = self._state()
+        lin_vel = quat_rotate_inverse(qpos[:, 3:7], qvel[:, 0:3])
+        return torch.cat(
+            [
+                PRIVILEGED_LIN_VEL_SCALE * lin_vel,
+                qpos[:, 2:3],
+                self.last_feet_contact.to(torch.float32),
+                self.params.friction.to(self.device, torch.float32).reshape(-1, 1),
+                self.params.added_mass.to(self.device, torch.float32).reshape(-1, 1),
+            ],
+            dim=1,
+        )
 
     def base_lin_vel(self) -> torch.Tensor:
         """Trunk linear velocity in the body frame (m/s), as the reward terms see it. Shape: ``[N, 3]``."""

@@ -17,6 +17,7 @@ def tiny_velocity_spec(
     iterations: int,
     hidden: int = 32,
     env_kwargs: dict[str, Any] | None = None,
+    hyperparameters: dict[str, Any] | None = None,
 ) -> Path:
     """The bundled velocity spec with a tiny rsl-rl trainer (one hidden layer, a checkpoint per iteration).
 
@@ -35,6 +36,7 @@ def tiny_velocity_spec(
             "num_steps_per_env": steps_per_env,
             "actor": {"hidden_dims": [hidden]},
             "critic": {"hidden_dims": [hidden]},
+            **(hyperparameters or {}),
         },
     }
     spec = tmp_path / VELOCITY_SPEC.name

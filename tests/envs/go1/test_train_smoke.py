@@ -1,5 +1,6 @@
 """PPO smoke training of the bundled Go1 velocity spec: a few rsl-rl iterations on 8 envs."""
 
+import pytest
 import torch
 
 from bfc.train.run import train
@@ -37,3 +38,36 @@ def test_evaluate_adds_the_tracking_protocol_for_the_velocity_env(tmp_path, monk
     for row in tracking["rows"]:
         assert row["inside_training_range"] and (row["fell"] or row["steps"] == 15)
         assert row["energy_abs_per_step"] >= 0.0 and not row["tracks"]  # one tiny iteration does not walk
+
+
+PRIVILEGED_CRITIC = {"obs_groups": {"actor": ["policy"], "critic": ["policy", "privileged"]}}
+
+
+def test_privileged_critic_trains_exports_and_evaluates(tmp_path):
+    from bfc.deploy.export import export_run
+    from bfc.envs.go1.env import PRIVILEGED_OBS_NAMES
+    from bfc.evaluate.evaluate import evaluate_run
+
+    spec = tiny_velocity_spec(tmp_path, num_envs=4, steps_per_env=8, iterations=1, hyperparameters=PRIVILEGED_CRITIC)
+    run = train(spec, out=tmp_path / "run", seed=0)
+    state = torch.load(run.root / "final" / "model.pt", weights_only=True)
+    first = next(k for k in state["critic_state_dict"] if k.endswith(".weight"))
+    assert state["critic_state_dict"][first].shape[1] == 45 + len(PRIVILEGED_OBS_NAMES)
+    actor_first = next(k for k in state["actor_state_dict"] if k.endswith(".weight"))
+    assert state["actor_state_dict"][actor_first].shape[1] == 45  # the actor reads what a robot can build
+    export_run(run.root, tmp_path / "bundle", formats=("torchscript",))
+    assert (tmp_path / "bundle" / "manifest.json").is_file()
+    assert evaluate_run(run.root, episodes=1)["episodes"] == 1
+
+
+@pytest.mark.parametrize(
+    ("obs_groups", "field"),
+    [({"actor": ["policy"], "critic": ["policy", "privilege"]}, "obs_groups.critic"),
+     ({"actor": ["policy", "privileged"], "critic": ["policy"]}, "obs_groups.actor")],
+)  # fmt: skip
+def test_observation_groups_are_checked_against_the_env(tmp_path, obs_groups, field):
+    from bfc.errors import BfcSpecError
+
+    spec = tiny_velocity_spec(tmp_path, 4, 8, 1, hyperparameters={"obs_groups": obs_groups})
+    with pytest.raises(BfcSpecError, match=field):
+        train(spec, out=tmp_path / "run", seed=0)
