@@ -38,6 +38,7 @@ __all__ = [
     "VELOCITY_BINS",
     "matched_tracking",
     "matched_velocity",
+    "recovered_angle",
     "pooled_actuation",
     "stabilised_starts",
     "threshold_target",
@@ -85,6 +86,22 @@ def _interval(point: float, low: float, high: float, **extra: Any) -> dict[str, 
 # ------------------------------------------------------------------------------------ stabilised starts
 
 
+def recovered_angle(angles: Sequence[float], stabilised: Sequence[bool]) -> float:
+    """The largest ``A`` such that every start with ``|angle| <= A`` stabilised (0 when the upright start did not).
+
+    CartPole's barrier bound phi is read off this for trained vanilla policies (issue: "the largest start angle
+    a trained vanilla policy recovers from"): a start beyond a failed one does not count.
+    """
+    magnitude = np.round(np.abs(np.asarray(angles, dtype=np.float64)), 9)
+    ok = np.asarray(stabilised, dtype=bool)
+    best = 0.0
+    for m in np.unique(magnitude):  # ascending; both signs of one magnitude must hold
+        if not ok[magnitude == m].all():
+            break
+        best = float(m)
+    return best
+
+
 def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: str, rng: Rng) -> dict[str, Any]:
     """Stabilised fractions and the energy over common starts, per variant.
 
@@ -95,7 +112,8 @@ def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: st
         rng: Generator of a statistic by label.
 
     Returns:
-        Per variant: ``runs``, ``starts``, ``stabilised``, ``fraction``, ``per_run_fraction``, and against the
+        Per variant: ``runs``, ``starts``, ``stabilised``, ``fraction``, ``per_run_fraction``,
+        ``recovered_angle`` per run (:func:`recovered_angle`), and against the
         reference ``common_angles`` and ``relative_energy`` (ratio of mean energy over the common starts, CI).
     """
     grids: dict[str, tuple[np.ndarray, np.ndarray, list[float]]] = {}
@@ -114,6 +132,7 @@ def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: st
             "stabilised": int(ok.sum()),
             "fraction": float(ok.mean()) if ok.size else math.nan,
             "per_run_fraction": ok.mean(axis=1).tolist() if ok.size else [],
+            "recovered_angle": [recovered_angle(angles, row) for row in ok],
             "angles": angles,
         }
         if angles == ref_angles and ok.shape[0] and ref_ok.shape[0]:

@@ -238,6 +238,11 @@ def _table_section(s: dict[str, Any]) -> list[str]:
                      f"of {ref} stabilised; 'starts stabilised' counts every (run, start) pair, so a run that "
                      "failed is never dropped. The absolute column averages each run over its own stabilised "
                      "starts.")  # fmt: skip
+        for v in s["variants"]:
+            angles = (s["paper"]["stabilised_starts"].get(v) or {}).get("recovered_angle") or []
+            if angles:
+                degrees = ", ".join(f"{math.degrees(a):.0f}°" for a in angles)
+                lines.append(f"- {v}: largest start angle up to which every start stabilised, per run: {degrees}.")
     targets = ", ".join(f"{float(f):.0%}: {_fmt(t)}{unit}" for f, t in s["targets"].items())
     lines += [
         f"- Time: learning curve of `{metric}` from {s.get('curve_source', 'training episodes')} in {N_BINS} bins "

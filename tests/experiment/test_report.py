@@ -404,3 +404,12 @@ def test_committed_runs_evaluated_before_their_policy_was_dropped_still_count(tm
     assert runs["0"]["state"] == "finished" and "final policy not kept" in runs["0"]["detail"]
     assert runs["1"]["state"] != "finished"
     assert summary["table"]["vanilla"]["seeds_finished"] == [0, 2, 3, 4]
+
+
+def test_recovered_angle_stops_at_the_first_failed_start_outwards() -> None:
+    from bfc.experiment.paper_metrics import recovered_angle
+
+    angles = [-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3]
+    assert recovered_angle(angles, [True] * 7) == pytest.approx(0.3)
+    assert recovered_angle(angles, [True, True, True, True, True, False, True]) == pytest.approx(0.1)  # 0.3 ignored
+    assert recovered_angle(angles, [True, True, True, False, True, True, True]) == 0.0
