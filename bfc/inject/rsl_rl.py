@@ -139,7 +139,7 @@ class RslRlVecEnv(VecEnv):
             self._privileged = self._privileged_fn()
 
     def get_observations(self) -> TensorDict:
-        """Current observations: group ``"policy"`` ``[N, num_obs]`` (and ``"privileged"`` ``[N, P]`` where the env has it)."""
+        """Current observations: ``"policy"`` ``[N, num_obs]``, and ``"privileged"`` ``[N, P]`` where the env has it."""
         return self._wrap(self._obs)
 
     def reset(self) -> TensorDict:
