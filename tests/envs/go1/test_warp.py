@@ -127,14 +127,17 @@ def test_unknown_backend_and_numpy_pd_on_warp_are_errors():
 
 
 def test_env_spec_backend_reaches_the_env(tmp_path):
+    import yaml
+
     from bfc.compiler.compile import compile_spec
     from bfc.inject.factory import make_rsl_rl_env
     from bfc.spec.load import load_spec
 
-    text = VELOCITY_SPEC.read_text(encoding="utf-8")
+    raw = yaml.safe_load(VELOCITY_SPEC.read_text(encoding="utf-8"))
+    raw["robot"] = [str((VELOCITY_SPEC.parent / p).resolve()) for p in raw["robot"]]
+    raw["env"]["backend"] = "warp"
     spec = tmp_path / "warp.yaml"
-    text = text.replace("../../robots", str(VELOCITY_SPEC.parents[2] / "robots"))
-    spec.write_text(text.replace("{id: bfc/Go1-Velocity,", "{id: bfc/Go1-Velocity, backend: warp,", 1))
+    spec.write_text(yaml.safe_dump(raw), encoding="utf-8")
     compiled = compile_spec(load_spec(spec))
     assert compiled.resolved.env.backend == "warp"
     env = make_rsl_rl_env(compiled, num_envs=2)
