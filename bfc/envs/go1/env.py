@@ -56,9 +56,9 @@ from bfc.robot.env_info import EnvInfo, JointSlot, tile_obs_groups
 
 __all__ = [
     "OBS_GROUPS",
-    "PRIVILEGED_OBS_NAMES",
     "OBS_NAMES",
     "OBS_NAMES_BY_TASK",
+    "PRIVILEGED_OBS_NAMES",
     "Go1AngleEnv",
     "Go1Env",
     "Go1JumpEnv",
