@@ -38,8 +38,8 @@ __all__ = [
     "VELOCITY_BINS",
     "matched_tracking",
     "matched_velocity",
-    "recovered_angle",
     "pooled_actuation",
+    "recovered_angle",
     "stabilised_starts",
     "threshold_target",
     "threshold_times",
@@ -309,6 +309,12 @@ def _tracking_energy(runs: Sequence[dict[str, dict[str, Any]]], command: str) ->
     return float(np.mean(values)) if values else math.nan
 
 
+def _energy_ratio(own: Sequence[Any], ref: Sequence[Any], command: str) -> float:
+    """Mean energy per step of ``own``'s tracking runs / ``ref``'s at ``command`` (NaN where either has none)."""
+    base = _tracking_energy(ref, command)
+    return _tracking_energy(own, command) / base if base > 0 else math.nan
+
+
 def matched_tracking(tracking: dict[str, list[dict[str, Any]]], reference: str, rng: Rng) -> dict[str, Any]:
     """Tracking and energy per command at fixed commands, and the energy ratio at matched tracking.
 
@@ -347,20 +353,18 @@ def matched_tracking(tracking: dict[str, list[dict[str, Any]]], reference: str, 
                 cell[name] = float(values.mean()) if values.size else math.nan
 
             def one(a: Sequence[Any], b: Sequence[Any], command: str = command) -> float:
-                own, base = _tracking_energy(a, command), _tracking_energy(b, command)
-                return own / base if base > 0 else math.nan
+                return _energy_ratio(a, b, command)
 
             point, low, high = _bootstrap_runs(runs, ref, one, rng(f"matched_tracking/{variant}/{command}"))
             cell["relative_energy"] = _interval(point, low, high, n=len(tracking_rows))
             entry["commands"][command] = cell
 
         def mean_ratio(a: Sequence[Any], b: Sequence[Any]) -> float:
-            ratios = [_tracking_energy(a, c) / _tracking_energy(b, c) for c in commands]
-            ratios = [x for x in ratios if math.isfinite(x)]
+            ratios = [x for x in (_energy_ratio(a, b, c) for c in commands) if math.isfinite(x)]
             return float(np.mean(ratios)) if ratios else math.nan
 
         point, low, high = _bootstrap_runs(runs, ref, mean_ratio, rng(f"matched_tracking/{variant}"))
-        shared = [c for c in commands if math.isfinite(_tracking_energy(runs, c) / _tracking_energy(ref, c))]
+        shared = [c for c in commands if math.isfinite(_energy_ratio(runs, ref, c))]
         entry["relative"] = _interval(point, low, high, n=len(runs), reference_n=len(ref), commands=shared)
         out["variants"][variant] = entry
     return out
