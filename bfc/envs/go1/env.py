@@ -121,6 +121,11 @@ OBS_NAMES_BY_TASK = {
 }
 
 
+def _body_lin_vel(qpos: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
+    """Trunk linear velocity in the body frame (m/s). Shapes: ``[n, 19]``, ``[n, 18]`` -> ``[n, 3]``."""
+    return quat_rotate_inverse(qpos[:, 3:7], qvel[:, 0:3])
+
+
 def _per_group(values: dict[str, float]) -> list[float]:
     """One value per observation entry: ``values[group]`` over each group (0 for groups not named)."""
     return [values.get(g.name, 0.0) for g in OBS_GROUPS for _ in range(g.size)]
@@ -293,10 +298,9 @@ class Go1Env(MujocoBatchedEnv):
         above the floor, the four feet's contact flags, floor friction and added trunk mass. Shape: ``[N, 10]``.
         """
         qpos, qvel = self._state()
-        lin_vel = quat_rotate_inverse(qpos[:, 3:7], qvel[:, 0:3])
         return torch.cat(
             [
-                PRIVILEGED_LIN_VEL_SCALE * lin_vel,
+                PRIVILEGED_LIN_VEL_SCALE * _body_lin_vel(qpos, qvel),
                 qpos[:, 2:3],
                 self.last_feet_contact.to(torch.float32),
                 self.params.friction.to(self.device, torch.float32).reshape(-1, 1),
@@ -307,8 +311,7 @@ class Go1Env(MujocoBatchedEnv):
 
     def base_lin_vel(self) -> torch.Tensor:
         """Trunk linear velocity in the body frame (m/s), as the reward terms see it. Shape: ``[N, 3]``."""
-        qpos, qvel = self._state()
-        return quat_rotate_inverse(qpos[:, 3:7], qvel[:, 0:3])
+        return _body_lin_vel(*self._state())
 
     # -- commands ---------------------------------------------------------------------------------------------
     def fix_commands(self, commands: torch.Tensor | None) -> None:
@@ -399,7 +402,7 @@ class Go1Env(MujocoBatchedEnv):
         state = Go1State(
             dt=self.dt,
             base_height=qpos[:, 2],
-            base_lin_vel=quat_rotate_inverse(quat, qvel[:, 0:3]),
+            base_lin_vel=_body_lin_vel(qpos, qvel),
             base_ang_vel=qvel[:, 3:6],
             projected_gravity=quat_rotate_inverse(quat, self._gravity_dir(self.num_envs)),
             joint_pos=qpos[:, 7:],
