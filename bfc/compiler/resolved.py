@@ -120,13 +120,24 @@ class ResolvedSpec(_Model):
         """
         payload = self.model_dump(mode="json", exclude={"bfc_version", "spec_file"})
         hashes = {_sha256(payload)}
-        entries = [entry["provenance"] for barrier in payload["barriers"] for entry in barrier["entries"]]
-        if all(p.get("lower_from") is None and p.get("upper_from") is None for p in entries):
-            for provenance in entries:
-                provenance.pop("lower_from", None)
-                provenance.pop("upper_from", None)
+        if not _has_provenance_sources(payload):
+            _drop_provenance_sources(payload)
             hashes.add(_sha256(payload))
         return hashes
+
+    def trains_like(self, other: ResolvedSpec) -> bool:
+        """True when ``other`` trains exactly what this spec trains: equal resolved content, spec text aside.
+
+        A comment or layout edit of the spec file changes ``spec_sha256`` and so :meth:`content_hash`, but not
+        one bound, weight, env setting or trainer field; ``bfc train --resume`` accepts such an edit. Provenance
+        sources (``lower_from`` / ``upper_from``) are compared only when both sides record them (older locks lack
+        them, see :meth:`accepted_hashes`).
+        """
+        mine, theirs = _training_payload(self), _training_payload(other)
+        if not (_has_provenance_sources(mine) and _has_provenance_sources(theirs)):
+            _drop_provenance_sources(mine)
+            _drop_provenance_sources(theirs)
+        return mine == theirs
 
     def lock(self) -> dict[str, Any]:
         """The lock file's content: the resolved spec plus its hash."""
@@ -135,3 +146,22 @@ class ResolvedSpec(_Model):
 
 def _sha256(payload: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(payload, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def _training_payload(resolved: ResolvedSpec) -> dict[str, Any]:
+    """The resolved content that decides what is trained: no bfc version, file name or spec-text digest."""
+    return resolved.model_dump(mode="json", exclude={"bfc_version", "spec_file", "spec_sha256"})
+
+
+def _provenances(payload: dict[str, Any]) -> list[dict[str, Any]]:
+    return [entry["provenance"] for barrier in payload["barriers"] for entry in barrier["entries"]]
+
+
+def _has_provenance_sources(payload: dict[str, Any]) -> bool:
+    return any(p.get("lower_from") is not None or p.get("upper_from") is not None for p in _provenances(payload))
+
+
+def _drop_provenance_sources(payload: dict[str, Any]) -> None:
+    for provenance in _provenances(payload):
+        provenance.pop("lower_from", None)
+        provenance.pop("upper_from", None)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from bfc import __version__
 from bfc.compiler.compile import CompiledSpec, compile_spec
+from bfc.compiler.lock import read_lock
 from bfc.errors import BfcError
 from bfc.spec.load import LoadedSpec, load_spec, override_section
 from bfc.store.atomic import atomic_write_text, write_json_atomic
@@ -158,13 +159,27 @@ def _already_done(run: RunDir, world: World, compiled: CompiledSpec, seed: int, 
             field="--out",
             fix="pass --resume to continue it, or choose another --out",
         )
-    if world.is_main and (info.get("spec_hash") != compiled.resolved.content_hash() or info.get("seed") != seed):
+    if world.is_main and (info.get("seed") != seed or not _same_training(run, info, compiled)):
         raise BfcError(
             "--resume with a different spec or seed than the run was started with",
             file=run.root,
             fix="resume with the same spec, variant and seed, or start a new run",
         )
     return info.get("status") == "finished" and info.get("timesteps_done", 0) >= timesteps
+
+
+def _same_training(run: RunDir, info: dict, compiled: CompiledSpec) -> bool:
+    """Whether ``compiled`` trains what the run was started with.
+
+    Equal hashes, or (for a spec whose text changed, e.g. an edited comment) a recorded ``lock.json`` whose resolved
+    content equals this one apart from the spec text (:meth:`ResolvedSpec.trains_like`).
+    """
+    if info.get("spec_hash") == compiled.resolved.content_hash():
+        return True
+    if not run.lock.is_file():
+        return False
+    recorded = read_lock(run.lock)  # verified against its own hash: an edited lock is refused, not trusted
+    return info.get("spec_hash") in recorded.accepted_hashes() and recorded.trains_like(compiled.resolved)
 
 
 def _open_run(

@@ -116,6 +116,27 @@ def test_existing_run_needs_resume_and_the_same_seed(tmp_path):
         train(spec, out=tmp_path / "run", seed=5, resume=True)
 
 
+def test_resume_accepts_a_comment_edit_of_the_spec_but_not_a_changed_value(tmp_path):
+    """The spec text's digest is in the hash; an edit that resolves to the same training still resumes."""
+    trainer = {"algo": "sb3.ppo", "timesteps": 64, "hyperparameters": {"n_steps": 32, "batch_size": 16, "n_epochs": 1}}
+    spec = spec_with_trainer(tmp_path, CARTPOLE, trainer)
+    train(spec, out=tmp_path / "run", timesteps=32)
+    spec.write_text("# measured: this comment was added after the run started\n" + spec.read_text())
+    run = train(spec, out=tmp_path / "run", timesteps=64, resume=True)
+    assert run.read_info()["timesteps_done"] == 64
+    assert not run.spec.read_text().startswith("# measured")  # the run keeps the spec it was started with
+    spec.write_text(spec.read_text().replace("gamma: 1.0", "gamma: 0.98"))  # the barrier's gamma
+    assert "gamma: 0.98" in spec.read_text()
+    with pytest.raises(BfcError, match="different spec or seed"):
+        train(spec, out=tmp_path / "run", timesteps=96, resume=True)
+    lock = json.loads(run.lock.read_text())  # a lock edited to agree with a changed spec is not trusted
+    lock["resolved"]["barriers"][0]["gamma"] = 0.5
+    run.lock.write_text(json.dumps(lock))
+    spec.write_text(spec.read_text().replace("gamma: 0.98", "gamma: 0.5"))
+    with pytest.raises(BfcError, match="hash does not match"):
+        train(spec, out=tmp_path / "run", timesteps=96, resume=True)
+
+
 def test_td3_on_discrete_actions_is_a_clear_error(tmp_path):
     spec = spec_with_trainer(tmp_path, CARTPOLE, {"algo": "sb3.td3", "timesteps": 10})
     with pytest.raises(BfcError, match="needs continuous actions"):
