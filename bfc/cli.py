@@ -216,12 +216,18 @@ def evaluate_command(
             console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{'' if ok else '  (not stabilised)'}")
     if "tracking" in summary:
         t = summary["tracking"]
-        console.print(f"tracking at fixed commands ({t['settle_s']:g} s to settle, {t['duration_s']:g} s measured):")
+        quantity, unit = t.get("quantity", "forward_velocity"), t.get("unit", "m/s")
+        console.print(
+            f"tracking of {quantity.replace('_', ' ')} at fixed commands ({t['settle_s']:g} s to settle, "
+            f"{t['duration_s']:g} s measured, tracks within {t['tolerance']:g} {unit}):"
+        )
         for r in t["rows"]:
             verdict = "fell" if r["fell"] else "tracks" if r["tracks"] else "does not track"
+            tracked = ", ".join(f"{x:.3f}" for x in r["tracked"])
             console.print(
-                f"  command {','.join(f'{c:g}' for c in r['command'])}: v_x {r['mean_forward_velocity']:.3f} m/s, "
-                f"|v_x - c_x| {r['tracking_error_vx']:.3f}, {r['energy_abs_per_step']:.3f} J per step ({verdict})"
+                f"  command {','.join(f'{c:g}' for c in r['command'])}: {quantity.replace('_', ' ')} {tracked} "
+                f"{unit}, error {r['matched_error']:.3f}, v_x {r['mean_forward_velocity']:.3f} m/s, "
+                f"{r['energy_abs_per_step']:.3f} J per step ({verdict})"
             )
     console.print(f"written to {Path(run) / 'eval'}")
     log = Path(run) / EVAL_LOG

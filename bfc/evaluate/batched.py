@@ -69,7 +69,7 @@ def evaluate_batched(
 
     ``backend`` replaces the run's physics backend (``mujoco`` / ``warp``): e.g. a policy trained on the GPU
     with warp, evaluated on MuJoCo's CPU backend, which is faster on a CPU and a sim-to-sim check as well.
-    An env that publishes a ``bfc_tracking_protocol`` (the Go1 velocity env) is also run through it
+    An env that publishes a ``bfc_tracking_protocol`` (the three Go1 envs) is also run through it
     (:mod:`bfc.evaluate.tracking`), on a second env of one env per command.
 
     Returns:
@@ -125,6 +125,8 @@ def _tracking(
             pairs = zip(row["command"], ranges, strict=True)
             row["inside_training_range"] = all(lo <= c <= hi for c, (lo, hi) in pairs)
     return {
+        "quantity": spec.quantity,
+        "unit": spec.unit,
         "settle_s": spec.settle_s,
         "duration_s": spec.duration_s,
         "tolerance": spec.tolerance,

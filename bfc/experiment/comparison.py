@@ -240,7 +240,7 @@ def _headline(
         return entry["relative_energy"] | {"what": what, "common_starts": len(entry["common_angles"])}
     if "matched_tracking" in paper:
         rel = paper["matched_tracking"]["variants"][variant]["relative"]
-        what = ("energy per step sum |dq tau| at matched tracking: fixed velocity commands, the runs that track each, "
+        what = ("energy per step sum |dq tau| at matched tracking: fixed commands, the runs that track each, "
                 "mean over commands of variant / reference")  # fmt: skip
         return rel | {"what": what}
     return _interval(point, low, high, n=len(finite_values(own)), reference_n=len(finite_values(ref))) | {

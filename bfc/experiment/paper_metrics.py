@@ -14,10 +14,11 @@ with Generators seeded per statistic (``rng(label)``), as in :mod:`bfc.experimen
 - **Energy at matched velocity**: the (velocity, energy) points of the periodic evaluations (training
   episodes for runs without any) in common velocity bins over the range every variant covers; per bin the
   mean energy, and the mean over shared bins of the per-bin ratio to the reference.
-- **Energy at matched tracking** (Go1 velocity): the runs' ``bfc evaluate`` tracking protocol (fixed commands,
-  :mod:`bfc.evaluate.tracking`); per command, the energy per step of the runs that *track* it (no fall, mean
-  ``|v_x - c_x|`` within the tolerance), and the mean over commands both variants track of the ratio to the
-  reference. A run that falls or stands still is counted in ``tracking`` and kept out of the energy.
+- **Energy at matched tracking** (the Go1 tasks): the runs' ``bfc evaluate`` tracking protocol (fixed commands,
+  :mod:`bfc.evaluate.tracking`); per command, the energy per step of the runs that *track* it (no fall, the mean
+  error of the task's quantity, e.g. ``|v_x - c_x|``, within the tolerance), and the mean over commands both
+  variants track of the ratio to the reference. A run that falls or does not track is counted in ``tracking``
+  and kept out of the energy.
 - **Time to target**: steps until a run's learning curve first reaches a fraction (50%, 80%) of the
   reference's final value (the last bin of its mean curve), with the count of runs that reached it.
 """
@@ -290,7 +291,7 @@ def matched_velocity(
 
 TRACKING_FIELDS = (
     "mean_forward_velocity",
-    "tracking_error_vx",
+    "matched_error",
     "energy_abs_per_step",
     "energy_per_meter",
     "action_change",
@@ -298,6 +299,11 @@ TRACKING_FIELDS = (
     "violation_fraction",
 )
 """Per-command fields of a tracking row averaged over the runs that track that command."""
+
+
+def _tracking_row(row: dict[str, Any]) -> dict[str, Any]:
+    """A tracking row with ``matched_error`` (older rows are velocity rows: their ``tracking_error_vx``)."""
+    return row if "matched_error" in row else row | {"matched_error": row.get("tracking_error_vx")}
 
 
 def _command_key(command: Sequence[float]) -> str:
@@ -320,24 +326,33 @@ def matched_tracking(tracking: dict[str, list[dict[str, Any]]], reference: str, 
 
     Args:
         tracking: Per variant, the ``tracking`` section of each evaluated run's eval summary (``rows`` with
-            ``command``, ``tracks``, ``energy_abs_per_step`` and :data:`TRACKING_FIELDS`; ``tolerance``).
+            ``command``, ``tracks``, ``energy_abs_per_step`` and :data:`TRACKING_FIELDS`; ``quantity``, ``unit``,
+            ``tolerance``).
         reference: The reference variant.
         rng: Generator of a statistic by label.
 
     Returns:
-        ``commands`` (``"vx,vy,yaw"`` keys), ``tolerance``, and per variant ``runs``, per command ``tracking``
-        (runs that track), ``fell``, the means of :data:`TRACKING_FIELDS` over the tracking runs, and
+        ``commands`` (``"c0,c1,c2"`` keys), ``quantity``, ``unit`` and ``tolerance`` of the protocol, and per
+        variant ``runs``, per command ``tracking`` (runs that track), ``fell``, ``tracked`` (the quantity's
+        mean over the tracking runs), the means of :data:`TRACKING_FIELDS` over the tracking runs, and
         ``relative_energy`` (energy per step / the reference's, CI over runs); ``relative`` is the mean of the
         per-command ratios over the commands both track, with its CI (runs resampled, all commands together).
     """
     by_variant = {
-        v: [{_command_key(row["command"]): row for row in section["rows"]} for section in sections]
+        v: [{_command_key(row["command"]): _tracking_row(row) for row in section["rows"]} for section in sections]
         for v, sections in tracking.items()
     }
     commands = list(dict.fromkeys(k for runs in by_variant.values() for run in runs for k in run))
-    tolerances = [section.get("tolerance") for sections in tracking.values() for section in sections]
+    sections = [section for runs in tracking.values() for section in runs]
+    first = sections[0] if sections else {}
     ref = by_variant.get(reference, [])
-    out: dict[str, Any] = {"commands": commands, "tolerance": tolerances[0] if tolerances else None, "variants": {}}
+    out: dict[str, Any] = {
+        "commands": commands,
+        "quantity": first.get("quantity", "forward_velocity"),  # older sections: the velocity protocol
+        "unit": first.get("unit", "m/s"),
+        "tolerance": first.get("tolerance"),
+        "variants": {},
+    }
     for variant, runs in by_variant.items():
         entry: dict[str, Any] = {"runs": len(runs), "commands": {}}
         for command in commands:
@@ -351,6 +366,8 @@ def matched_tracking(tracking: dict[str, list[dict[str, Any]]], reference: str, 
             for name in TRACKING_FIELDS:
                 values = finite_values([as_float(row.get(name)) for row in tracking_rows])
                 cell[name] = float(values.mean()) if values.size else math.nan
+            tracked = [row["tracked"] for row in tracking_rows if row.get("tracked")]
+            cell["tracked"] = [float(x) for x in np.mean(tracked, axis=0)] if tracked else None
 
             def one(a: Sequence[Any], b: Sequence[Any], command: str = command) -> float:
                 return _energy_ratio(a, b, command)

@@ -173,17 +173,28 @@ def _matched_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+_TRACKED = {
+    "forward_velocity": ("v_x (m/s)", "abs(v_x − c_x)", "mean |v_x − c_x|", "(v_x, v_y, yaw rate)"),
+    "attitude": ("(roll, pitch) (rad)", "abs((roll, pitch) − c)", "mean |(roll, pitch) − (c_roll, c_pitch)|",
+                 "(roll, pitch, yaw rate)"),
+    "height": ("height (m)", "abs(z − c)", "mean |z − c_height|", "(height, 0, 0)"),
+}  # fmt: skip
+"""Per tracked quantity: the tracked column's head, the error column's head, the error in prose, the command."""
+
+
 def _tracking_section(s: dict[str, Any]) -> list[str]:
     tracking = (s.get("paper") or {}).get("matched_tracking")
     if not tracking:
         return []
     ref, tol = s["reference"], tracking.get("tolerance")
+    quantity, unit = tracking.get("quantity", "forward_velocity"), tracking.get("unit", "m/s")
+    value_head, error_head, error_text, command_text = _TRACKED[quantity]
     lines = ["", "### Energy at matched tracking (fixed commands)", "",
-             "`bfc evaluate`'s tracking protocol: one env per command (vx, vy, yaw rate), no randomisation, 2 s to "
-             f"settle, then 10 s measured. A run *tracks* a command when it does not fall and its mean |v_x − c_x| "
-             f"≤ {_fmt(tol)} m/s; the other columns average the runs that track (tracking/runs). Relative energy "
+             f"`bfc evaluate`'s tracking protocol: one env per command {command_text}, no randomisation, 2 s to "
+             f"settle, then 10 s measured. A run *tracks* a command when it does not fall and its {error_text} "
+             f"≤ {_fmt(tol)} {unit}; the other columns average the runs that track (tracking/runs). Relative energy "
              f"= energy per step / {ref}'s, 95% CI over runs.", "",
-             "| variant | command | tracking/runs (fell) | v_x (m/s) | abs(v_x − c_x) | energy per step (J) | J/m | "
+             f"| variant | command | tracking/runs (fell) | {value_head} | {error_head} | energy per step (J) | J/m | "
              "action change | max abs(action) | violation fraction | relative energy [95% CI] |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for v in s["variants"]:
@@ -192,9 +203,12 @@ def _tracking_section(s: dict[str, Any]) -> list[str]:
             continue
         for command, c in entry["commands"].items():
             rel = "1 (reference)" if v == ref else _fmt_interval(c["relative_energy"])
+            tracked = c.get("tracked")
+            value = _fmt(c["mean_forward_velocity"]) if quantity == "forward_velocity" or not tracked else (
+                ", ".join(_fmt(x) for x in tracked))  # fmt: skip
             lines.append(
-                f"| {v} | {command} | {c['tracking']}/{c['runs']} ({c['fell']}) | {_fmt(c['mean_forward_velocity'])} "
-                f"| {_fmt(c['tracking_error_vx'])} | {_fmt(c['energy_abs_per_step'])} | {_fmt(c['energy_per_meter'])} "
+                f"| {v} | {command} | {c['tracking']}/{c['runs']} ({c['fell']}) | {value} "
+                f"| {_fmt(c['matched_error'])} | {_fmt(c['energy_abs_per_step'])} | {_fmt(c['energy_per_meter'])} "
                 f"| {_fmt(c['action_change'])} | {_fmt(c['action_max'])} | {_fmt(c['violation_fraction'])} | {rel} |"
             )
     lines.append("")
@@ -222,7 +236,7 @@ def _table_section(s: dict[str, Any]) -> list[str]:
                      f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "
                      "per-episode mean of E / v² stays as a secondary column: one slow episode rules it.")  # fmt: skip
     elif mode == "energy" and (s.get("paper") or {}).get("matched_tracking"):
-        lines.append("- The relative column is the energy per step Σ |dθ·τ| at fixed velocity commands, over the runs "
+        lines.append("- The relative column is the energy per step Σ |dθ·τ| at fixed commands, over the runs "
                      "that track each command, mean over the commands both variants track (see 'Energy at matched "
                      f"tracking' below; the paper's Go1 figure: 78% of {ref}'s energy). The absolute columns are "
                      "the eval episodes' (random commands; an episode that falls early spends less).")  # fmt: skip

@@ -1,4 +1,4 @@
-"""The velocity-tracking protocol: fixed commands on the Go1 env, its windows and its accounting."""
+"""The tracking protocol: fixed commands on the Go1 envs, the tracked quantities, windows and accounting."""
 
 import math
 
@@ -6,8 +6,8 @@ import pytest
 import torch
 
 from bfc.envs.batched import BatchedStep
-from bfc.envs.go1.env import Go1VelocityEnv
-from bfc.evaluate.tracking import TrackingProtocol, run_tracking
+from bfc.envs.go1.env import Go1AngleEnv, Go1JumpEnv, Go1VelocityEnv
+from bfc.evaluate.tracking import QUANTITIES, TrackingProtocol, run_tracking
 from bfc.experiment.paper_metrics import matched_tracking
 from bfc.experiment.statistics import bootstrap_rng
 
@@ -31,6 +31,34 @@ def test_base_lin_vel_is_the_body_frame_velocity():
     env.reset(seed=0)
     assert env.base_lin_vel().shape == (1, 3)
     env.close()
+
+
+@pytest.mark.parametrize("env_class", [Go1VelocityEnv, Go1AngleEnv, Go1JumpEnv])
+def test_each_go1_task_publishes_a_protocol_inside_its_training_commands(env_class):
+    protocol = TrackingProtocol(**env_class.bfc_tracking_protocol)
+    env = env_class(num_envs=len(protocol.commands), domain_rand=False)
+    for command in protocol.commands:
+        assert all(lo <= c <= hi for c, (lo, hi) in zip(command, env.task.command_ranges, strict=True))
+    env.reset(seed=0)
+    quantity = QUANTITIES[protocol.quantity]
+    assert quantity.measure(env).shape == (env.num_envs, len(protocol.commands[0][quantity.command_slice]))
+    env.close()
+
+
+def test_attitude_and_height_read_the_trunk_pose():
+    env = Go1AngleEnv(num_envs=1, domain_rand=False)
+    env.reset(seed=0)
+    roll_pitch, height = env.base_roll_pitch(), env.base_height()
+    assert roll_pitch.shape == (1, 2) and roll_pitch.abs().max() < 0.05  # the reset pose is level
+    qpos, _ = env._state()
+    assert height.shape == (1,) and float(height[0]) == pytest.approx(float(qpos[0, 2]))
+    assert 0.2 < float(height[0]) < 0.45
+    env.close()
+
+
+def test_an_unknown_quantity_is_refused():
+    with pytest.raises(ValueError, match="unknown tracked quantity"):
+        TrackingProtocol(quantity="speed")
 
 
 class _ScriptedEnv:
@@ -80,6 +108,23 @@ def test_tracking_rows_measure_after_settling_and_stop_at_a_fall():
     assert fall["tracking_error_vx"] == pytest.approx(0.2)
 
 
+class _TiltingEnv(_ScriptedEnv):
+    """Env 0 holds roll 0.2 and pitch 0 exactly; env 1 leans 0.1 rad too far in pitch."""
+
+    def base_roll_pitch(self):
+        return torch.tensor([[0.2, 0.0], [0.2, 0.1]])
+
+
+def test_attitude_tracking_measures_the_roll_pitch_error():
+    protocol = TrackingProtocol(commands=((0.2, 0.0, 0.0), (0.2, 0.0, 0.0)), quantity="attitude", settle_s=0.1,
+                                duration_s=0.2, tolerance=0.05)  # fmt: skip
+    level, leaning = run_tracking(_TiltingEnv(fall_at=100), _NoBarrier(), _policy, protocol)
+    assert level["tracked"] == pytest.approx([0.2, 0.0]) and level["matched_error"] == pytest.approx(0.0)
+    assert leaning["matched_error"] == pytest.approx(0.1) and not leaning["tracks"] and level["tracks"]
+    assert "tracking_error_vx" not in level  # velocity-only fields are absent, not misleading
+    assert level["mean_forward_velocity"] == pytest.approx(0.2)  # the scripted body still moves: drift shows
+
+
 def test_a_fall_while_settling_is_a_fall():
     protocol = TrackingProtocol(commands=((0.3, 0.0, 0.0), (0.3, 0.0, 0.0)), settle_s=0.1, duration_s=0.2)
     _, fall = run_tracking(_ScriptedEnv(fall_at=2), _NoBarrier(), _policy, protocol)
@@ -106,3 +151,6 @@ def test_matched_tracking_compares_only_the_runs_that_track():
     assert math.isnan(exp["commands"]["1,0,0"]["relative_energy"]["mean"])
     assert exp["relative"]["mean"] == pytest.approx(0.8) and exp["relative"]["commands"] == ["0.5,0,0"]
     assert out["variants"]["vanilla"]["commands"]["1,0,0"]["energy_abs_per_step"] == pytest.approx(2.0)
+    # Rows written before matched_error existed are velocity rows: their tracking_error_vx stands in.
+    assert exp["commands"]["0.5,0,0"]["matched_error"] == pytest.approx(0.05)
+    assert out["quantity"] == "forward_velocity" and out["unit"] == "m/s"

@@ -391,6 +391,25 @@ def test_go1_runs_with_a_tracking_section_lead_with_energy_at_matched_tracking(t
     assert "rel. energy per step at matched tracking" in report and "| exponential | 1,0,0 | 1/2 (1) |" in report
 
 
+def test_an_attitude_tracking_report_names_its_quantity_and_unit(tmp_path: Path) -> None:
+    out = tmp_path / "angle"
+    write_compare(out, ["vanilla", "exponential"], [0])
+    for variant, energy in (("vanilla", 2.0), ("exponential", 1.5)):
+        rows = [{"command": [0.2, 0.0, 0.0], "tracks": True, "fell": False, "steps": 500, "matched_error": 0.04,
+                 "tracked": [0.17, 0.01], "energy_abs_per_step": energy, "mean_forward_velocity": 0.01,
+                 "energy_per_meter": None, "action_change": 0.1, "action_max": 2.0,
+                 "violation_fraction": 0.0}]  # fmt: skip
+        tracking = {"quantity": "attitude", "unit": "rad", "settle_s": 2.0, "duration_s": 10.0, "tolerance": 0.1,
+                    "rows": rows}  # fmt: skip
+        write_run(out / variant / "seed_0", variant, 0, ramp(1.0), {"energy_abs": 100.0, "length": 1000},
+                  velocity=False, tracking=tracking)  # fmt: skip
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["table"]["exponential"]["headline"]["mean"] == pytest.approx(0.75)
+    report = (out / "report.md").read_text()
+    assert "(roll, pitch) (rad)" in report and "≤ 0.10 rad" in report and "| 0.17, 0.01 | 0.04 |" in report
+
+
 def test_committed_runs_evaluated_before_their_policy_was_dropped_still_count(tmp_path: Path) -> None:
     source = REPO / "results" / "halfcheetah"
     if not source.is_dir():

@@ -313,6 +313,16 @@ class Go1Env(MujocoBatchedEnv):
         """Trunk linear velocity in the body frame (m/s), as the reward terms see it. Shape: ``[N, 3]``."""
         return _body_lin_vel(*self._state())
 
+    def base_roll_pitch(self) -> torch.Tensor:
+        """Trunk roll and pitch (ZYX Euler angles, rad), what the angle task's commands set. Shape: ``[N, 2]``."""
+        qpos, _ = self._state()
+        return torch.stack(roll_pitch(qpos[:, 3:7]), dim=1)
+
+    def base_height(self) -> torch.Tensor:
+        """Trunk height above the (flat) floor (m), what the jump task's command sets. Shape: ``[N]``."""
+        qpos, _ = self._state()
+        return qpos[:, 2].clone()
+
     # -- commands ---------------------------------------------------------------------------------------------
     def fix_commands(self, commands: torch.Tensor | None) -> None:
         """Hold every env's command at ``commands`` (evaluation protocols); ``None`` resumes sampling.
@@ -511,7 +521,12 @@ class Go1VelocityEnv(Go1Env):
     """
 
     env_id = "bfc/Go1-Velocity"
-    bfc_tracking_protocol = {"commands": ((0.5, 0.0, 0.0), (1.0, 0.0, 0.0)), "settle_s": 2.0, "duration_s": 10.0}
+    bfc_tracking_protocol = {
+        "quantity": "forward_velocity",
+        "commands": ((0.5, 0.0, 0.0), (1.0, 0.0, 0.0)),
+        "settle_s": 2.0,
+        "duration_s": 10.0,
+    }
     """``bfc evaluate`` measures tracking at these fixed commands (see :mod:`bfc.evaluate.tracking`)."""
 
     def __init__(
@@ -535,6 +550,14 @@ class Go1AngleEnv(Go1Env):
     """Angle tracking (``bfc/Go1-Angle``): commands ``(roll, pitch, yaw_rate)``; see :func:`angle_task`."""
 
     env_id = "bfc/Go1-Angle"
+    bfc_tracking_protocol = {
+        "quantity": "attitude",
+        "commands": ((0.2, 0.0, 0.0), (0.0, 0.2, 0.0)),
+        "settle_s": 2.0,
+        "duration_s": 10.0,
+        "tolerance": 0.1,
+    }
+    """``bfc evaluate`` holds a 0.2 rad roll and a 0.2 rad pitch (yaw rate 0); tracking within 0.1 rad."""
 
     def __init__(
         self,
@@ -557,6 +580,14 @@ class Go1JumpEnv(Go1Env):
     """Jumping (``bfc/Go1-Jump``): a commanded trunk height; see :func:`jump_task`."""
 
     env_id = "bfc/Go1-Jump"
+    bfc_tracking_protocol = {
+        "quantity": "height",
+        "commands": ((0.3, 0.0, 0.0), (0.36, 0.0, 0.0)),
+        "settle_s": 2.0,
+        "duration_s": 10.0,
+        "tolerance": 0.05,
+    }
+    """``bfc evaluate`` holds trunk heights of 0.30 and 0.36 m; tracking within 0.05 m (mean ``|z - c|``)."""
 
     def __init__(
         self,

@@ -18,13 +18,17 @@ def tiny_velocity_spec(
     hidden: int = 32,
     env_kwargs: dict[str, Any] | None = None,
     hyperparameters: dict[str, Any] | None = None,
+    env_id: str | None = None,
 ) -> Path:
     """The bundled velocity spec with a tiny rsl-rl trainer (one hidden layer, a checkpoint per iteration).
 
     Written to ``tmp_path``; the robot paths become absolute, so the copy resolves the same bounds as the bundle.
+    ``env_id`` swaps the task (``bfc/Go1-Angle``, ``bfc/Go1-Jump``) with its default commands and rewards.
     """
     raw = yaml.safe_load(VELOCITY_SPEC.read_text(encoding="utf-8"))
     raw["robot"] = [str((VELOCITY_SPEC.parent / p).resolve()) for p in raw["robot"]]
+    if env_id is not None:
+        raw["env"] = {"id": env_id, "num_envs": raw["env"]["num_envs"]}
     if env_kwargs:
         raw["env"]["kwargs"] = env_kwargs
     raw["trainer"] = {

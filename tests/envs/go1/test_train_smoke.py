@@ -40,6 +40,26 @@ def test_evaluate_adds_the_tracking_protocol_for_the_velocity_env(tmp_path, monk
         assert row["energy_abs_per_step"] >= 0.0 and not row["tracks"]  # one tiny iteration does not walk
 
 
+@pytest.mark.parametrize(
+    ("env_class", "quantity", "width"), [("Go1AngleEnv", "attitude", 2), ("Go1JumpEnv", "height", 1)]
+)
+def test_evaluate_measures_the_standing_tasks_tracking_in_their_own_quantity(
+    tmp_path, monkeypatch, env_class, quantity, width
+):
+    import bfc.envs.go1.env as go1
+    from bfc.evaluate.evaluate import evaluate_run
+
+    cls = getattr(go1, env_class)
+    monkeypatch.setattr(cls, "bfc_tracking_protocol", cls.bfc_tracking_protocol | {"settle_s": 0.1, "duration_s": 0.3})
+    spec = tiny_velocity_spec(tmp_path, num_envs=4, steps_per_env=8, iterations=1, env_id=cls.env_id)
+    run = train(spec, out=tmp_path / "run", seed=0)
+    tracking = evaluate_run(run.root, episodes=1)["tracking"]
+    assert tracking["quantity"] == quantity and tracking["tolerance"] == cls.bfc_tracking_protocol["tolerance"]
+    for row in tracking["rows"]:
+        assert row["inside_training_range"] and len(row["tracked"]) == width and row["matched_error"] >= 0.0
+        assert "tracking_error_vx" not in row and row["energy_abs_per_step"] >= 0.0
+
+
 PRIVILEGED_CRITIC = {"obs_groups": {"actor": ["policy"], "critic": ["policy", "privileged"]}}
 
 
