@@ -348,7 +348,12 @@ def compare_command(
 def sweep_command(
     spec: Annotated[Path, typer.Argument(help="Spec YAML file with a trainer: section.")],
     param: Annotated[
-        list[str], typer.Option("--param", help="KEY=V1,V2,... e.g. delta.a=0.01,0.1,1 (repeat for a grid).")
+        list[str],
+        typer.Option(
+            "--param",
+            help="KEY=V1,V2,... e.g. delta.a=0.01,0.1,1, hdot=analytic,difference or weight=0.1,auto (repeat for a "
+            "grid).",
+        ),
     ],
     seeds: Annotated[str, typer.Option("--seeds", help="Seeds of every point, e.g. 0 or 0-2.")] = "0",
     timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget per run.")] = None,

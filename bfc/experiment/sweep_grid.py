@@ -17,7 +17,21 @@ from bfc.errors import BfcError
 from bfc.spec.load import LoadedSpec, parse_spec
 from bfc.spec.models import BARRIER_TYPES, CUSTOM_TYPE
 
-__all__ = ["PARAM_KEYS", "format_value", "grid_points", "param_items", "parse_param", "point_name", "point_spec"]
+__all__ = [
+    "CHOICES",
+    "PARAM_KEYS",
+    "Value",
+    "format_value",
+    "grid_points",
+    "param_items",
+    "parse_param",
+    "point_name",
+    "point_spec",
+    "value_order",
+]
+
+Value = float | str
+"""A grid value: a number, or one of a key's :data:`CHOICES` (``hdot=difference``, ``weight=auto``)."""
 
 _APPLIES_TO = {
     key: {kernel.name for kernel in kernel_defs() if key in kernel.sweep_keys}
@@ -34,8 +48,16 @@ PARAM_KEYS = (
     "bounds.margin",
     *(key for key in _APPLIES_TO if not key.startswith("delta.")),
     "max_rate",
+    "hdot",
 )
 """Keys a ``--param`` may set in every barrier (or, prefixed ``barriers.<i>.``, in one); also ``params.<name>``."""
+
+CHOICES: dict[str, tuple[str, ...]] = {
+    "hdot": ("analytic", "finite_difference", "difference", "none"),
+    "weight": ("auto",),
+}
+"""Words a key takes besides numbers; ``hdot`` takes only these (the spec's own values for the field)."""
+_WORDS_ONLY = {"hdot"}
 
 
 _KEY = re.compile(r"^(?:barriers\.(?P<index>\d+)\.)?(?P<sub>[A-Za-z_][A-Za-z0-9_.]*)$")
@@ -59,64 +81,88 @@ def _split_key(key: str) -> tuple[int | None, str]:
     return (int(index) if index is not None else None), sub
 
 
-def parse_param(text: str) -> tuple[str, list[float]]:
+def parse_param(text: str) -> tuple[str, list[Value]]:
     """Read one ``--param``: ``"delta.a=0.01,0.1,1"`` -> ``("delta.a", [0.01, 0.1, 1.0])``.
 
     Keys are paths inside each barrier entry of the spec (see :data:`PARAM_KEYS`); ``barriers.<i>.KEY``
-    sets the field in barrier ``i`` only.
+    sets the field in barrier ``i`` only. ``hdot`` takes its words (``hdot=analytic,difference``) and
+    ``weight`` numbers or ``auto`` (:data:`CHOICES`).
 
     Args:
         text: ``KEY=V1,V2,...``.
 
     Returns:
-        The key and its distinct, finite values in the order written.
+        The key and its distinct values (finite numbers, or words of :data:`CHOICES`) in the order written.
 
     Raises:
-        BfcError: Bad syntax, unknown key, or values that are not distinct finite numbers (field ``--param``).
+        BfcError: Bad syntax, unknown key, or values that are not distinct finite numbers or the key's words
+            (field ``--param``).
     """
     key, sep, values_text = text.partition("=")
     key = key.strip()
     if not sep or not key or not values_text.strip():
         raise BfcError(f"cannot read sweep parameter {text!r}", field="--param", fix="write e.g. delta.a=0.01,0.1,1")
-    _split_key(key)
-    values: list[float] = []
-    for part in values_text.split(","):
-        try:
-            value = float(part.strip())
-        except ValueError as e:
-            raise BfcError(
-                f"value {part.strip()!r} of sweep parameter {key!r} is not a number",
-                field="--param",
-                fix="write numbers separated by commas, e.g. delta.b=1,5,10",
-            ) from e
-        if not math.isfinite(value):
-            raise BfcError(
-                f"value {part.strip()!r} of {key!r} is not finite", field="--param", fix="give finite values"
-            )
-        values.append(value)
+    values = [_parse_value(key, part.strip()) for part in values_text.split(",")]
+    return key, _distinct(key, values)
+
+
+def _parse_value(key: str, text: str) -> Value:
+    sub = _split_key(key)[1]
+    words = CHOICES.get(sub, ())
+    if text in words:
+        return text
+    if sub in _WORDS_ONLY:
+        raise BfcError(
+            f"value {text!r} of sweep parameter {key!r} is not one of {', '.join(words)}",
+            field="--param",
+            fix=f"write e.g. {key}={','.join(words[:2])}",
+        )
+    try:
+        value = float(text)
+    except ValueError as e:
+        also = f" or {' / '.join(words)}" if words else ""
+        raise BfcError(
+            f"value {text!r} of sweep parameter {key!r} is not a number{also}",
+            field="--param",
+            fix="write numbers separated by commas, e.g. delta.b=1,5,10" + (f", or {words[0]}" if words else ""),
+        ) from e
+    if not math.isfinite(value):
+        raise BfcError(f"value {text!r} of {key!r} is not finite", field="--param", fix="give finite values")
+    return value
+
+
+def _distinct(key: str, values: list[Value]) -> list[Value]:
     if len(set(values)) != len(values):
         raise BfcError(f"sweep parameter {key!r} repeats a value", field="--param", fix="give each value once")
-    return key, values
+    return values
 
 
-def param_items(params: Mapping[str, Sequence[float]] | Sequence[tuple[str, Sequence[float]] | str]) -> list:
+def value_order(value: Value) -> tuple[int, float, str]:
+    """Sort key of grid values: numbers ascending, then words (``auto`` after every weight)."""
+    return (1, 0.0, value) if isinstance(value, str) else (0, float(value), "")
+
+
+def param_items(params: Mapping[str, Sequence[Value]] | Sequence[tuple[str, Sequence[Value]] | str]) -> list:
     """``(key, values)`` pairs from a mapping, pairs, or ``KEY=V1,V2`` strings, in order."""
     items = list(params.items()) if isinstance(params, Mapping) else list(params)
-    items = [parse_param(item) if isinstance(item, str) else (item[0], [float(v) for v in item[1]]) for item in items]
+    items = [
+        parse_param(item) if isinstance(item, str) else (item[0], [_parse_value(item[0], str(v)) for v in item[1]])
+        for item in items
+    ]
     keys = [key for key, _ in items]
     repeated = sorted({k for k in keys if keys.count(k) > 1})
     if repeated:
         raise BfcError(f"sweep parameter {repeated[0]!r} given twice", field="--param", fix="give each key once")
     for key, values in items:
-        _split_key(key)
         if not values:
             raise BfcError(f"sweep parameter {key!r} has no values", field="--param", fix="give at least one value")
+        _distinct(key, values)
     return items
 
 
 def grid_points(
-    params: Mapping[str, Sequence[float]] | Sequence[tuple[str, Sequence[float]] | str],
-) -> list[dict[str, float]]:
+    params: Mapping[str, Sequence[Value]] | Sequence[tuple[str, Sequence[Value]] | str],
+) -> list[dict[str, Value]]:
     """The cartesian product of the parameters' values; the first parameter varies slowest.
 
     >>> grid_points([("delta.a", [0.1, 1.0]), ("delta.b", [5.0, 20.0])])  # doctest: +NORMALIZE_WHITESPACE
@@ -137,12 +183,12 @@ def grid_points(
     return [dict(zip(keys, combo, strict=True)) for combo in itertools.product(*(values for _, values in items))]
 
 
-def format_value(value: float) -> str:
-    """A parameter value as the grid names it (12 significant digits)."""
-    return f"{value:.12g}"
+def format_value(value: Value) -> str:
+    """A parameter value as the grid names it (numbers to 12 significant digits, words as they are)."""
+    return value if isinstance(value, str) else f"{value:.12g}"
 
 
-def point_name(point: Mapping[str, float]) -> str:
+def point_name(point: Mapping[str, Value]) -> str:
     """A filesystem-safe name of a point: ``delta.a=0.1,delta.b=5``.
 
     >>> point_name({"delta.a": 0.1, "delta.b": 5.0})
@@ -158,7 +204,7 @@ def point_name(point: Mapping[str, float]) -> str:
 # --------------------------------------------------------------------------------------------- one point's spec
 
 
-def _set_field(barrier: dict[str, Any], sub: str, value: float, key: str, index: int) -> None:
+def _set_field(barrier: dict[str, Any], sub: str, value: Value, key: str, index: int) -> None:
     kind = barrier.get("type")
     allowed = {CUSTOM_TYPE} if sub.startswith("params.") else _APPLIES_TO.get(sub)
     if allowed is not None and kind in BARRIER_TYPES and kind not in allowed:
@@ -188,7 +234,7 @@ def _set_field(barrier: dict[str, Any], sub: str, value: float, key: str, index:
     node[parts[-1]] = value
 
 
-def _offending_keys(field: str | None, point: Mapping[str, float]) -> list[str]:
+def _offending_keys(field: str | None, point: Mapping[str, Value]) -> list[str]:
     """The point's keys that a spec error at ``field`` (``barriers.0.delta.b``) is about."""
     if field:
         match = re.match(r"^barriers\.(\d+)\.(.+)$", field)
@@ -220,7 +266,7 @@ def _absolute_robot(raw: dict[str, Any], base_dir: Path) -> None:
         raw["robot"] = str(path.resolve())
 
 
-def point_spec(loaded: LoadedSpec, point: Mapping[str, float]) -> LoadedSpec:
+def point_spec(loaded: LoadedSpec, point: Mapping[str, Value]) -> LoadedSpec:
     """The spec with the point's values set, validated, as text ready to be written anywhere.
 
     Untargeted keys are set in every barrier first, then ``barriers.<i>.`` keys in their barrier. A relative
@@ -250,7 +296,7 @@ def point_spec(loaded: LoadedSpec, point: Mapping[str, float]) -> LoadedSpec:
                 fix="use barriers.0" if len(barriers) == 1 else f"use barriers.0 to barriers.{len(barriers) - 1}",
             )
         for i in range(len(barriers)) if index is None else [index]:
-            _set_field(barriers[i], sub, float(value), key, i)
+            _set_field(barriers[i], sub, value if isinstance(value, str) else float(value), key, i)
     _absolute_robot(raw, loaded.base_dir)
     name = point_name(point)
     try:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from bfc.experiment.sweep_grid import format_value
+from bfc.experiment.sweep_grid import Value, format_value, value_order
 from bfc.store.atomic import atomic_write_text, durable_save
 
 __all__ = ["plot_sweep", "write_ranking"]
@@ -92,11 +92,17 @@ def write_ranking(out: Path, ranked: list[dict[str, Any]], request: dict[str, An
     return path
 
 
-def _log_spaced(values: Sequence[float]) -> bool:
+def _log_spaced(values: Sequence[Value]) -> bool:
+    if any(isinstance(v, str) for v in values):  # words (hdot, weight auto): a categorical axis
+        return False
     return min(values) > 0 and max(values) / min(values) > 10
 
 
-def _tick(value: float, log: bool) -> str:
+def _has_words(points: Sequence[dict[str, Any]], key: str) -> bool:
+    return any(isinstance(p["values"][key], str) for p in points)
+
+
+def _tick(value: Value, log: bool) -> str:
     if log:
         exponent = math.log10(value)
         if abs(exponent - round(exponent)) < 1e-9:
@@ -156,8 +162,10 @@ def plot_sweep(out: Path, ranked: list[dict[str, Any]], request: dict[str, Any])
     elif len(varying) == 1:
         path = out / "sweep.png"
         key = varying[0]
-        done = sorted((p for p in ranked if p["metric"]["mean"] is not None), key=lambda p: p["values"][key])
-        xs = [p["values"][key] for p in done]
+        done = [p for p in ranked if p["metric"]["mean"] is not None]
+        done.sort(key=lambda p: value_order(p["values"][key]))
+        # A key with words (hdot, weight auto) plots on a categorical axis, in value order.
+        xs = [p["values"][key] if not _has_words(done, key) else format_value(p["values"][key]) for p in done]
         ax.errorbar(xs, [p["metric"]["mean"] for p in done], yerr=[p["metric"]["std"] for p in done],
                     marker="o", capsize=3)  # fmt: skip
         if xs and _log_spaced(xs):

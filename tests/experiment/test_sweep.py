@@ -56,6 +56,9 @@ def _two_barriers(tmp_path: Path, aliased: bool = False) -> Path:
         ("bounds.margin=-0.05,0", ("bounds.margin", [-0.05, 0.0])),
         ("barriers.1.weight=0,1e-3", ("barriers.1.weight", [0.0, 0.001])),
         ("max_exponent=20,30", ("max_exponent", [20.0, 30.0])),
+        ("hdot=analytic,difference", ("hdot", ["analytic", "difference"])),
+        ("weight=0.1,auto", ("weight", [0.1, "auto"])),
+        ("barriers.0.hdot=none", ("barriers.0.hdot", ["none"])),
     ],
 )
 def test_parse_param_valid(text: str, expected: tuple[str, list[float]]) -> None:
@@ -65,7 +68,8 @@ def test_parse_param_valid(text: str, expected: tuple[str, list[float]]) -> None
 @pytest.mark.parametrize(
     "text",
     ["delta.a", "delta.a=", "=1,2", "delta.c=1", "alpha=1", "delta.a=1,x", "delta.a=1,,2", "delta.a=1,1",
-     "delta.a=nan", "barriers.x.gamma=1", "barriers.0.=1", "env.id=1"],
+     "delta.a=nan", "barriers.x.gamma=1", "barriers.0.=1", "env.id=1", "hdot=1", "hdot=exact",
+     "delta.a=auto", "weight=heavy", "hdot=difference,difference"],
 )  # fmt: skip
 def test_parse_param_invalid(text: str) -> None:
     with pytest.raises(BfcError) as info:
@@ -274,6 +278,34 @@ def test_plots_for_a_log_grid_and_for_three_parameters(tmp_path: Path, monkeypat
     ranked = sweep(spec, tmp_path / "three", grid, seeds=[0])
     assert (tmp_path / "three" / "sweep.png").is_file() and not (tmp_path / "three" / "heatmap.png").exists()
     assert ranked[0]["name"] == names[-1]
+
+
+def test_words_set_the_spec_fields_and_sort_after_numbers(tmp_path: Path) -> None:
+    from bfc.experiment.sweep_grid import value_order
+
+    loaded = load_spec(_cartpole(tmp_path))
+    point = point_spec(loaded, {"hdot": "difference", "weight": "auto"})
+    (barrier,) = point.spec.barriers
+    assert (barrier.hdot, barrier.weight) == ("difference", "auto")
+    assert point_name({"hdot": "difference", "weight": "auto"}) == "hdot=difference,weight=auto"
+    assert sorted([1.0, "auto", 0.1], key=value_order) == [0.1, 1.0, "auto"]
+
+
+def test_a_sweep_over_hdot_and_weight_words_ranks_and_plots(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    spec = _cartpole(tmp_path, TINY_TRAINER)
+    grid = ["delta.a=0.1,1", "hdot=analytic,difference"]
+    names = [point_name(p) for p in grid_points(grid)]
+    _fake_runs(monkeypatch, fail=set(), metric=dict(zip(names, range(4), strict=True)))
+    ranked = sweep(spec, tmp_path / "words", grid, seeds=[0])
+    assert (tmp_path / "words" / "heatmap.png").is_file() and ranked[0]["values"]["hdot"] == "difference"
+    assert "`hdot` = analytic, difference" in (tmp_path / "words" / "ranking.md").read_text(encoding="utf-8")
+    names = [point_name(p) for p in grid_points(["weight=0.5,auto"])]
+    _fake_runs(monkeypatch, fail=set(), metric=dict(zip(names, range(2), strict=True)))
+    sweep(spec, tmp_path / "auto", ["weight=0.5,auto"], seeds=[0])
+    assert (tmp_path / "auto" / "sweep.png").is_file()
+    saved = json.loads((tmp_path / "auto" / "sweep.json").read_text(encoding="utf-8"))
+    assert saved["request"]["params"] == {"weight": [0.5, "auto"]}
 
 
 def test_log_tick_labels() -> None:
