@@ -555,9 +555,10 @@ class Go1AngleEnv(Go1Env):
         "commands": ((0.2, 0.0, 0.0), (0.0, 0.2, 0.0)),
         "settle_s": 2.0,
         "duration_s": 10.0,
-        "tolerance": 0.1,
+        "tolerance": 0.05,
     }
-    """``bfc evaluate`` holds a 0.2 rad roll and a 0.2 rad pitch (yaw rate 0); tracking within 0.1 rad."""
+    """``bfc evaluate`` holds a 0.2 rad roll and a 0.2 rad pitch (yaw rate 0); tracking within 0.05 rad (a level
+    stance is 0.2 rad off: it does not track)."""
 
     def __init__(
         self,
@@ -582,12 +583,14 @@ class Go1JumpEnv(Go1Env):
     env_id = "bfc/Go1-Jump"
     bfc_tracking_protocol = {
         "quantity": "height",
-        "commands": ((0.3, 0.0, 0.0), (0.36, 0.0, 0.0)),
+        "commands": ((0.33, 0.0, 0.0), (0.38, 0.0, 0.0)),
         "settle_s": 2.0,
         "duration_s": 10.0,
-        "tolerance": 0.05,
+        "tolerance": 0.03,
     }
-    """``bfc evaluate`` holds trunk heights of 0.30 and 0.36 m; tracking within 0.05 m (mean ``|z - c|``)."""
+    """``bfc evaluate`` holds trunk heights of 0.33 and 0.38 m; tracking within 0.03 m (mean ``|z - c|``). The
+    default stance settles at 0.28 m, so a policy that only stands tracks neither (an untrained one at 0.30 m
+    with 0.05 m did)."""
 
     def __init__(
         self,
