@@ -49,15 +49,12 @@ class Quantity:
     """The env -> the quantity ``[N, k]``."""
     command_slice: slice
     """The command entries the quantity is compared with (``k`` of them)."""
-    description: str
 
 
 QUANTITIES: dict[str, Quantity] = {
-    "forward_velocity": Quantity(
-        "m/s", lambda env: env.base_lin_vel()[:, :1], slice(0, 1), "body-frame forward velocity v_x"
-    ),
-    "attitude": Quantity("rad", lambda env: env.base_roll_pitch(), slice(0, 2), "trunk roll and pitch"),
-    "height": Quantity("m", lambda env: env.base_height()[:, None], slice(0, 1), "trunk height above the floor"),
+    "forward_velocity": Quantity("m/s", lambda env: env.base_lin_vel()[:, :1], slice(0, 1)),  # body-frame v_x
+    "attitude": Quantity("rad", lambda env: env.base_roll_pitch(), slice(0, 2)),  # trunk roll and pitch
+    "height": Quantity("m", lambda env: env.base_height()[:, None], slice(0, 1)),  # trunk height above the floor
 }
 """Tracked quantities by name (a protocol's ``quantity``)."""
 
