@@ -224,10 +224,10 @@ def evaluate_command(
         for r in t["rows"]:
             verdict = "fell" if r["fell"] else "tracks" if r["tracks"] else "does not track"
             tracked = ", ".join(f"{x:.3f}" for x in r["tracked"])
+            drift = "" if quantity == "forward_velocity" else f", v_x {r['mean_forward_velocity']:.3f} m/s"
             console.print(
                 f"  command {','.join(f'{c:g}' for c in r['command'])}: {quantity.replace('_', ' ')} {tracked} "
-                f"{unit}, error {r['matched_error']:.3f}, v_x {r['mean_forward_velocity']:.3f} m/s, "
-                f"{r['energy_abs_per_step']:.3f} J per step ({verdict})"
+                f"{unit}, error {r['matched_error']:.3f}{drift}, {r['energy_abs_per_step']:.3f} J per step ({verdict})"
             )
     console.print(f"written to {Path(run) / 'eval'}")
     log = Path(run) / EVAL_LOG
