@@ -66,7 +66,8 @@ class DeployReport(LoopResult):
             out.append(
                 f"sim ground truth: moved {s.get('distance_x_m', float('nan')):.2f} m in x at "
                 f"{s.get('mean_vx', float('nan')):.2f} m/s, trunk height {s.get('min_base_height', float('nan')):.3f}"
-                f" m lowest / {s['final_base_height']:.3f} m last in the policy phase"
+                f" m lowest / {s.get('mean_base_height', float('nan')):.3f} m mean / {s['final_base_height']:.3f} m"
+                " last in the policy phase"
             )
         if "tracking_error" in s:
             out.append(

@@ -164,9 +164,9 @@ def summarise_log(path: str | Path) -> dict[str, Any]:
         ``max_power_W``, ``action_change`` (mean ``|a_t - a_(t-1)|``), ``max_abs_action``,
         ``violation_fraction`` and ``max_excess`` (joints outside the barrier bounds), ``min_h``, ``mean_h``;
         over the whole log: ``max_tilt_rad``; ``trip`` (reason and message, or ``None``); and from sim ground
-        truth where logged: ``distance_x_m``, ``mean_vx``, ``final_base_height`` and ``min_base_height`` (policy
-        phase), ``rest_base_height`` (the last row, after damping); ``energy_per_step`` (``energy_abs_J`` per
-        policy step) and, with sim ground truth, ``mean_forward_velocity``, ``tracking_error`` and
+        truth where logged: ``distance_x_m``, ``mean_vx``, ``final_base_height``, ``min_base_height`` and
+        ``mean_base_height`` (policy phase), ``rest_base_height`` (the last row, after damping);
+        ``energy_per_step`` (``energy_abs_J`` per policy step) and, with sim ground truth, ``mean_forward_velocity``, ``tracking_error`` and
         ``tracking_error_vx`` (see :func:`_tracking`).
     """
     cols, meta = load_log(path)
@@ -217,5 +217,6 @@ def summarise_log(path: str | Path) -> dict[str, Any]:
         z = cols["gt_base_z"]
         out["final_base_height"] = float(z[pol][-1]) if pol.any() else nan
         out["min_base_height"] = float(np.nanmin(z[pol])) if pol.any() else nan
+        out["mean_base_height"] = float(np.nanmean(z[pol])) if pol.any() else nan  # posture: a crouch shows here
         out["rest_base_height"] = float(z[-1])
     return out

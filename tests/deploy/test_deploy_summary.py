@@ -25,6 +25,8 @@ def test_log_directory_gets_the_log_and_a_summary(bundle: Path, tmp_path: Path) 
     assert summary["trip"] is None and report.trip is None
     assert summary["command"] == [0.5, 0.0, 0.0]
     assert summary["energy_per_step"] == pytest.approx(summary["log"]["energy_abs_J"] / summary["log"]["policy_steps"])
+    log = summary["log"]
+    assert log["min_base_height"] <= log["mean_base_height"] < 0.5  # the trunk's posture over the policy phase
     # Standing still against a 0.5 m/s command: the error is about the command itself.
     assert summary["tracking_error_vx"] == pytest.approx(abs(summary["mean_forward_velocity"] - 0.5), abs=0.2)
 
