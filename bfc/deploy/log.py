@@ -166,8 +166,8 @@ def summarise_log(path: str | Path) -> dict[str, Any]:
         over the whole log: ``max_tilt_rad``; ``trip`` (reason and message, or ``None``); and from sim ground
         truth where logged: ``distance_x_m``, ``mean_vx``, ``final_base_height``, ``min_base_height`` and
         ``mean_base_height`` (policy phase), ``rest_base_height`` (the last row, after damping);
-        ``energy_per_step`` (``energy_abs_J`` per policy step) and, with sim ground truth, ``mean_forward_velocity``, ``tracking_error`` and
-        ``tracking_error_vx`` (see :func:`_tracking`).
+        ``energy_per_step`` (``energy_abs_J`` per policy step) and, with sim ground truth,
+        ``mean_forward_velocity``, ``tracking_error`` and ``tracking_error_vx`` (see :func:`_tracking`).
     """
     cols, meta = load_log(path)
     n = int(cols["step"].shape[0]) if "step" in cols else 0
