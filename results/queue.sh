@@ -18,6 +18,10 @@ if [ ! -d "$snap/bfc" ]; then
   mkdir -p "$snap" && git -C "$repo" archive HEAD bfc specs robots pyproject.toml | tar x -C "$snap"
   git -C "$repo" rev-parse HEAD > "$snap/COMMIT"
 fi
+if [ ! -x "$py" ]; then
+  echo "queue.sh: $py does not exist; run \`make setup\` in $repo first" >&2
+  exit 2
+fi
 echo "== snapshot $snap of $(cat "$snap/COMMIT" 2>/dev/null || echo 'unknown commit')"
 
 run() {  # run NAME BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
@@ -25,7 +29,8 @@ run() {  # run NAME BFC-ARGS...: one bfc command from the snapshot, logged to re
   shift
   echo "== $(date -Is) start $name"
   (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@") > "$repo/results/$name.compare.log" 2>&1
-  echo "== $(date -Is) end $name (exit $?)"
+  local rc=$?  # before the echo: its $(date) would reset $?
+  echo "== $(date -Is) end $name (exit $rc)"
 }
 
 out="$repo/results"
