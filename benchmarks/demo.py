@@ -5,8 +5,9 @@
 3. ``bfc train`` PPO on CartPole-v1 shaped by ``specs/cartpole/quadratic.yaml``, a short budget at a time
    (``--resume``), until ``bfc evaluate`` says it balances: a mean task return of at least 475 (Gymnasium's
    "solved" threshold for CartPole-v1, whose episodes end at 500).
-4. ``bfc export`` the committed Go1 velocity policy (``results/go1/velocity/exponential/seed_1``) into a deploy
-   bundle and run it for 5 s with ``bfc deploy go1 --backend sim``.
+4. ``bfc export`` a committed Go1 velocity policy that walks (``results/go1/velocity-cpu/exponential/seed_1``,
+   the CPU recipe's exponential seed 1) into a deploy bundle, run it for 5 s at 0.5 m/s with
+   ``bfc deploy go1 --backend sim`` and print its tracking figures from the deploy's ``summary.json``.
 
 Everything is written under ``runs/demo/`` (removed first); nothing in the repository changes. Exit code 1
 if any step failed (the other steps still run). About 1.5 minutes on a quiet 2-core machine.
@@ -36,7 +37,7 @@ BALANCED = 475.0
 """Mean task return that counts as balancing CartPole-v1 (episodes are cut at 500 steps)."""
 TRAIN_CHUNK, TRAIN_MAX = 20_000, 60_000
 """Steps per training round and the most the demo spends before it gives up."""
-GO1_RUN = Path("results/go1/velocity/exponential/seed_1")
+GO1_RUN = Path("results/go1/velocity-cpu/exponential/seed_1")
 DEPLOY_SECONDS = 5
 
 
@@ -125,15 +126,18 @@ def deploy_go1() -> Step:
     done = bfc("export", GO1_RUN, "-o", bundle)
     if done.returncode != 0:
         return failure(f"export of {GO1_RUN}", done)
-    log = OUT / "go1-deploy.npz"
+    log = OUT / "go1-deploy"
     done = bfc("deploy", "go1", bundle, "--backend", "sim", "--duration", str(DEPLOY_SECONDS),
                "--command", "0.5,0,0", "--log", log)  # fmt: skip
-    lines = done.stdout.strip().splitlines()
-    periods = next((x for x in lines if x.startswith("backend ")), "")
-    trip = next((x for x in lines if x.startswith("trip:")), "")
-    if done.returncode != 0 or not periods:
+    if done.returncode != 0 or not (REPO / log / "summary.json").is_file():
         return failure(f"deploy of {bundle}", done)
-    return Step(True, f"{GO1_RUN} exported and run {DEPLOY_SECONDS} s: {periods}; {trip}; log {log}")
+    summary = json.loads((REPO / log / "summary.json").read_text())
+    return Step(
+        True,
+        f"{GO1_RUN} exported and run {DEPLOY_SECONDS} s at 0.5 m/s: v_x {summary['mean_forward_velocity']:.2f} m/s, "
+        f"mean |v - c| {summary['tracking_error']:.3f} m/s, {summary['energy_per_step']:.2f} J per step, "
+        f"trip {summary['trip']}; log in {log}",
+    )
 
 
 STEPS: tuple[tuple[str, Callable[[], Step]], ...] = (
