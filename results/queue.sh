@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # The long comparisons behind results/README.md, in priority order. Rerun it to go on: a finished run is
-# skipped, a stopped one resumes from its last checkpoint (every run is resumable), so a session that is cut off
-# loses at most one checkpoint interval per run. Each command's output goes to results/<name>.compare.log.
+# skipped, a stopped one resumes from its last checkpoint (every run is resumable). Checkpoints are not
+# committed, so a run stopped by the end of a session is trained again by the next one unless its machine
+# kept them. Each command's output goes to results/<name>.compare.log.
 #
-#   bash results/queue.sh [SNAPSHOT_DIR]
+#   [QUEUE_UNTIL=TIME] bash results/queue.sh [SNAPSHOT_DIR]
+#
+# QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min") is when the machine will be gone. An item whose
+# estimate (the minutes after its name, on a quiet 2-core machine, for the whole item) would end after it is
+# skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
+# further down still run. So the cores are not spent on runs that a session's end would throw away.
 #
 # It trains from a snapshot of the committed code (git archive HEAD into SNAPSHOT_DIR, default
 # /tmp/bfc-queue-snapshot, made once), so editing bfc/ while it runs does not change a batch half-way.
@@ -24,31 +30,66 @@ if [ ! -x "$py" ]; then
 fi
 echo "== snapshot $snap of $(cat "$snap/COMMIT" 2>/dev/null || echo 'unknown commit')"
 
-run() {  # run NAME BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
-  local name=$1
-  shift
-  echo "== $(date -Is) start $name"
+until_epoch=""
+if [ -n "${QUEUE_UNTIL:-}" ]; then
+  if ! until_epoch=$(date -d "$QUEUE_UNTIL" +%s 2>/dev/null); then
+    echo "queue.sh: QUEUE_UNTIL='$QUEUE_UNTIL' is not a time date -d reads; give e.g. QUEUE_UNTIL=04:40 or '+150 min'" >&2
+    exit 2
+  fi
+  echo "== items must end by $(date -d "@$until_epoch" -Is)"
+fi
+skipped_outs=" "
+
+run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
+  local name=$1 minutes=$2
+  shift 2
+  local out_dir="" prev=""
+  for arg in "$@"; do
+    [ "$prev" = "--out" ] && out_dir=$arg
+    prev=$arg
+  done
+  if [[ "$skipped_outs" == *" $out_dir "* ]]; then
+    echo "== $(date -Is) skip $name: it builds on a skipped item with the same --out"
+    return
+  fi
+  if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
+    echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"
+    skipped_outs+="$out_dir "
+    return
+  fi
+  echo "== $(date -Is) start $name (about $minutes min)"
   (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@") > "$repo/results/$name.compare.log" 2>&1
   local rc=$?  # before the echo: its $(date) would reset $?
   echo "== $(date -Is) end $name (exit $rc)"
 }
 
 out="$repo/results"
-# Issue 15: the Go1 at the CPU recipe's budget (14.7M steps, about 78 min per run, two at a time).
-run go1-velocity-cpu-seeds compare specs/go1/velocity-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
-run go1-angle compare specs/go1/angle-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
-run go1-jump compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
-# Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps, about 25 min per run).
-run cartpole-continuous compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
-# Issue 16: the delta screen on HalfCheetah with TD3 (2 seeds, 60k steps, about 15-25 min per run).
-run halfcheetah-screen-vanilla compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/vanilla"
-run halfcheetah-screen-exp sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.003,0.01,0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential"
-run halfcheetah-screen-quad sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
-run halfcheetah-screen-auto sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
-# The same screen on Ant.
-run ant-screen-vanilla compare specs/walkers/ant-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/ant-screen/vanilla"
-run ant-screen-exp sweep specs/walkers/ant-exp.yaml --param delta.a=0.003,0.01,0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential"
-run ant-screen-quad sweep specs/walkers/ant-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/quadratic"
-run ant-screen-auto sweep specs/walkers/ant-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/auto"
+# Issue 15: the Go1 at the CPU recipe's budget (14.7M steps, 80-95 min for a vanilla/exponential pair side by
+# side). One seed per item: a pair is what two cores finish together.
+run go1-velocity-cpu-seeds 95 compare specs/go1/velocity-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
+run go1-angle-seed0 95 compare specs/go1/angle-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
+run go1-jump-seed0 95 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+run go1-angle-seed1 95 compare specs/go1/angle-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
+run go1-jump-seed1 95 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+# Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps, about 25 min per run, so 75 min for the
+# 6 runs of two seeds; the compare runs seed by seed, so the later items only add seeds).
+run cartpole-continuous-seeds01 75 compare specs/cartpole/continuous-exponential.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+run cartpole-continuous-seeds23 75 compare specs/cartpole/continuous-exponential.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+run cartpole-continuous-seed4 50 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+# Issue 16: the delta screen on HalfCheetah with TD3 (2 seeds, 60k steps, about 15-25 min per run; one
+# exponential a per item, so that an item fits what is left of a session).
+run halfcheetah-screen-vanilla 25 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/vanilla"
+run halfcheetah-screen-exp-a0.003 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.003 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.003"
+run halfcheetah-screen-exp-a0.01 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.01 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.01"
+run halfcheetah-screen-exp-a0.03 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
+run halfcheetah-screen-quad 50 sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
+run halfcheetah-screen-auto 25 sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
+# The same screen on Ant (its TD3 steps cost about as much as HalfCheetah's; not measured yet).
+run ant-screen-vanilla 25 compare specs/walkers/ant-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/ant-screen/vanilla"
+run ant-screen-exp-a0.003 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.003"
+run ant-screen-exp-a0.01 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.01"
+run ant-screen-exp-a0.03 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.03"
+run ant-screen-quad 50 sweep specs/walkers/ant-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/quadratic"
+run ant-screen-auto 25 sweep specs/walkers/ant-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/auto"
 # Not queued: the TD3 confirmations (5 seeds at 150k steps of the screen's best exponential and quadratic: they
 # depend on the screen) and the 10M-step PPO walkers (15 runs per walker; far beyond this machine, see README).

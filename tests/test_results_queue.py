@@ -1,11 +1,15 @@
 """Every command of ``results/queue.sh`` is one bfc accepts: a typo there would cost a session of training.
 
-Each ``run NAME ARGS...`` line is checked as far as it can be without training: the spec loads, the variants
-exist, the seeds parse, and for ``sweep`` every grid point yields a valid spec.
+Each ``run NAME MINUTES ARGS...`` line is checked as far as it can be without training: the spec loads, the
+variants exist, the seeds parse, and for ``sweep`` every grid point yields a valid spec. The script itself runs
+against a stub Python to check what ``QUEUE_UNTIL`` starts and skips.
 """
 
+import os
 import re
 import shlex
+import stat
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -20,10 +24,15 @@ REPO = Path(__file__).resolve().parents[1]
 QUEUE = REPO / "results" / "queue.sh"
 
 
-def _commands() -> list[tuple[str, list[str]]]:
+def _items() -> list[tuple[str, int, list[str]]]:
+    """``(name, minutes, bfc args)`` of every queued item, in order."""
     text = QUEUE.read_text(encoding="utf-8")
-    lines = [line for line in text.splitlines() if re.match(r"^run [a-z0-9-]+ (compare|sweep) ", line)]
-    return [(words[1], words[2:]) for words in (shlex.split(line) for line in lines)]
+    lines = [line for line in text.splitlines() if re.match(r"^run [a-z0-9.-]+ [0-9]+ (compare|sweep) ", line)]
+    return [(words[1], int(words[2]), words[3:]) for words in (shlex.split(line) for line in lines)]
+
+
+def _commands() -> list[tuple[str, list[str]]]:
+    return [(name, args) for name, _, args in _items()]
 
 
 def _options(args: list[str]) -> tuple[str, dict[str, list[str]]]:
@@ -37,6 +46,8 @@ def _options(args: list[str]) -> tuple[str, dict[str, list[str]]]:
 def test_the_queue_has_commands_and_unique_names() -> None:
     names = [name for name, _ in _commands()]
     assert len(names) >= 5 and len(set(names)) == len(names)
+    run_lines = [line for line in QUEUE.read_text(encoding="utf-8").splitlines() if line.startswith("run ")]
+    assert len(run_lines) == len(names)  # no item escapes these checks by a name the pattern misses
 
 
 @pytest.mark.parametrize(("name", "args"), _commands(), ids=[name for name, _ in _commands()])
@@ -54,3 +65,39 @@ def test_each_queued_command_is_valid(name: str, args: list[str], tmp_path: Path
     else:
         for point in grid_points(options["--param"]):
             point_spec(loaded, point)
+
+
+def _run_queue(tmp_path: Path, until: str) -> subprocess.CompletedProcess[str]:
+    """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training."""
+    repo = tmp_path / "repo"
+    (repo / "results").mkdir(parents=True)
+    stub = repo / ".venv" / "bin" / "python"
+    stub.parent.mkdir(parents=True)
+    stub.write_text('#!/bin/sh\necho "$@" >> "$QUEUE_CALLS"\n')
+    stub.chmod(stub.stat().st_mode | stat.S_IEXEC)
+    snapshot = tmp_path / "snapshot"
+    (snapshot / "bfc").mkdir(parents=True)  # an existing snapshot: nothing is archived
+    env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls")}
+    return subprocess.run(["bash", str(QUEUE), str(snapshot)], env=env, capture_output=True, text=True, timeout=60)
+
+
+def test_a_deadline_skips_what_would_not_finish_and_what_builds_on_it(tmp_path: Path) -> None:
+    done = _run_queue(tmp_path, "+60 min")
+    assert done.returncode == 0, done.stderr
+    expected, skipped_outs = [], set()
+    for name, minutes, args in _items():
+        out = args[args.index("--out") + 1]
+        if out in skipped_outs or minutes > 60:
+            skipped_outs.add(out)
+            continue
+        expected.append(name)
+    started = re.findall(r"start ([a-z0-9.-]+) ", done.stdout)
+    assert started == expected and 0 < len(started) < len(_items())
+    calls = (tmp_path / "calls").read_text().splitlines()
+    assert len(calls) == len(expected) and all(call.startswith("-m bfc.cli ") for call in calls)
+    assert "skip go1-angle-seed1: it builds on a skipped item" in done.stdout
+
+
+def test_an_unreadable_deadline_is_refused(tmp_path: Path) -> None:
+    done = _run_queue(tmp_path, "half past never")
+    assert done.returncode == 2 and "QUEUE_UNTIL" in done.stderr and not (tmp_path / "calls").exists()
