@@ -63,7 +63,7 @@ def sb3_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def committed_bundle() -> Path | None:
-    """A bundle committed under results/go1/deploy-sim/ (none is, at the time of writing)."""
+    """The first bundle committed under results/go1/deploy-sim/ (``exponential/bundle``), or None."""
     found = sorted((REPO / "results" / "go1" / "deploy-sim").glob("*/bundle/manifest.json"))
     return found[0].parent if found else None
 
