@@ -72,15 +72,23 @@ def test_signal_damps_and_restores_the_handler(
 
 
 def test_a_second_signal_ends_the_damping_hold_not_the_damping(manifest: Manifest) -> None:
-    backend = ReplayBackend(
-        standing_states(300, manifest.array("default_pose")), on_read=_kill_self_at(20, signal.SIGTERM, signal.SIGHUP)
-    )
-    result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=3.0, ramp_s=0.1, damp_s=1.0,
-                         realtime=False).run()  # fmt: skip
+    # Known handlers first: under nohup (a CI started in the background) SIGHUP arrives as SIG_IGN.
+    before = {sig: signal.signal(sig, signal.SIG_DFL) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        backend = ReplayBackend(
+            standing_states(300, manifest.array("default_pose")),
+            on_read=_kill_self_at(20, signal.SIGTERM, signal.SIGHUP),
+        )
+        result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=3.0, ramp_s=0.1, damp_s=1.0,
+                             realtime=False).run()  # fmt: skip
+        restored = {sig: signal.getsignal(sig) for sig in before}
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)
     assert result.trip.reason is TripReason.SIGNAL and "SIGTERM" in result.trip.message  # the first one counts
     assert_only_damping_after_trip(backend.events)
     assert 1 <= backend.events.count("damp") < 50  # the 1 s hold was cut short
-    assert signal.getsignal(signal.SIGHUP) is signal.SIG_DFL
+    assert all(handler is signal.SIG_DFL for handler in restored.values())
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])
