@@ -84,7 +84,7 @@ run halfcheetah-screen-exp-a0.01 50 sweep specs/walkers/halfcheetah-exp.yaml --p
 run halfcheetah-screen-exp-a0.03 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
 run halfcheetah-screen-quad 50 sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
 run halfcheetah-screen-auto 25 sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
-# The same screen on Ant (its TD3 steps cost about as much as HalfCheetah's; not measured yet).
+# The same screen on Ant (TD3 on Ant ran at 40-45 steps/s here, about 25 min per run, two at a time).
 run ant-screen-vanilla 25 compare specs/walkers/ant-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/ant-screen/vanilla"
 run ant-screen-exp-a0.003 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.003"
 run ant-screen-exp-a0.01 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.01"
