@@ -148,7 +148,10 @@ def compare(
             if progress is not None:
                 state = "finished" if result.ok else f"FAILED (exit {result.exit_code}){why}, see {where}"
                 progress(f"{result.key}: {state}")
-    results = {r.key: results[r.key] for r in runs if r.key in results}  # plan order, not completion order
+    # Plan order, not completion order: a rerun that finds every run done then writes the same files.
+    results = {r.key: results[r.key] for r in runs if r.key in results}
+    request["results"] = {r.key: request["results"][r.key] for r in runs if r.key in request["results"]}
+    write_json_atomic(out / "compare.json", request)
     if report:
         from bfc.experiment.report import write_report
 
