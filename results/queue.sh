@@ -84,12 +84,21 @@ run halfcheetah-screen-exp-a0.01 50 sweep specs/walkers/halfcheetah-exp.yaml --p
 run halfcheetah-screen-exp-a0.03 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
 run halfcheetah-screen-quad 50 sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
 run halfcheetah-screen-auto 25 sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
-# The same screen on Ant (TD3 on Ant ran at 40-45 steps/s here, about 25 min per run, two at a time).
-run ant-screen-vanilla 25 compare specs/walkers/ant-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/ant-screen/vanilla"
-run ant-screen-exp-a0.003 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.003"
-run ant-screen-exp-a0.01 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.01"
-run ant-screen-exp-a0.03 50 sweep specs/walkers/ant-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/exponential-a0.03"
-run ant-screen-quad 50 sweep specs/walkers/ant-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/quadratic"
-run ant-screen-auto 25 sweep specs/walkers/ant-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/ant-screen/auto"
+# The same screen on Ant, at 150k steps: at 60k vanilla Ant had barely started (return 239 +- 216, 0.48 m/s,
+# results/ant-screen/vanilla), so 60k could not rank delta. TD3 on Ant runs at 40-45 steps/s here, so a point
+# (2 seeds side by side) takes about 65 min; one point per item, so that an item fits what is left of a
+# session after a Go1 pair. The vanilla item extends the 60k runs from their checkpoints where this machine
+# still has them (about 40 min), else trains them again. Order: the most promising points first (the paper's
+# method with the unbiased rate), the analytic ones last.
+run ant-screen-vanilla 65 compare specs/walkers/ant-exp.yaml --seeds 0-1 --variants vanilla --timesteps 150000 --jobs 2 --out "$out/ant-screen/vanilla"
+run ant-screen-auto 65 sweep specs/walkers/ant-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/auto"
+run ant-screen-exp-a0.01-difference 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.01-difference"
+run ant-screen-exp-a0.003-difference 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.003-difference"
+run ant-screen-exp-a0.03-difference 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.03-difference"
+run ant-screen-quad-a0.01 65 sweep specs/walkers/ant-quad.yaml --param delta.a=0.01 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/quadratic-a0.01"
+run ant-screen-quad-a0.03 65 sweep specs/walkers/ant-quad.yaml --param delta.a=0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/quadratic-a0.03"
+run ant-screen-exp-a0.01-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.01-analytic"
+run ant-screen-exp-a0.003-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.003-analytic"
+run ant-screen-exp-a0.03-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.03 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.03-analytic"
 # Not queued: the TD3 confirmations (5 seeds at 150k steps of the screen's best exponential and quadratic: they
 # depend on the screen) and the 10M-step PPO walkers (15 runs per walker; far beyond this machine, see README).
