@@ -83,7 +83,9 @@ def _stats(values: list[float | None]) -> dict[str, Any]:
     kept = np.asarray([v for v in values if v is not None], dtype=np.float64)
     if not kept.size:
         return {"mean": None, "std": None, "n": 0}
-    return {"mean": float(kept.mean()), "std": float(kept.std()), "n": int(kept.size)}
+    # Sample std (ddof 1), as bfc compare's tables: the seeds are a sample of what the point would do.
+    std = float(kept.std(ddof=1)) if kept.size > 1 else 0.0
+    return {"mean": float(kept.mean()), "std": std, "n": int(kept.size)}
 
 
 def _aggregate(point: dict[str, Any], metric: str) -> None:

@@ -247,12 +247,12 @@ def test_failed_points_are_listed_not_dropped(tmp_path: Path, monkeypatch: pytes
     assert [(p["name"], p["rank"], p["status"]) for p in ranked] == [
         ("gamma=1", 1, "finished"), ("gamma=0.1", 2, "finished"), ("gamma=2", None, "failed"),
     ]  # fmt: skip
-    assert ranked[0]["metric"] | {"per_seed": None} == {"name": "return_vanilla", "mean": 5.5, "std": 0.5, "n": 2,
-                                                         "per_seed": None}  # fmt: skip
+    assert ranked[0]["metric"] | {"per_seed": None} == {"name": "return_vanilla", "mean": 5.5, "std": 2**-0.5, "n": 2,
+                                                         "per_seed": None}  # fmt: skip (sample std of 5 and 6)
     assert ranked[2]["n_failed"] == 2 and "train.log" in ranked[2]["runs"][0]["error"]
     assert (out / "sweep.png").is_file() and not (out / "heatmap.png").exists()
     table = (out / "ranking.md").read_text(encoding="utf-8")
-    assert "| - | 2 | *failed* |" in table and "0/2" in table and "5.5 ± 0.5" in table
+    assert "| - | 2 | *failed* |" in table and "0/2" in table and "5.5 ± 0.707" in table
     assert "Runs that did not finish (2 of 6; not in the ranking)" in table
     assert "| `gamma=2` | 1 | **failed** | 128/256 | 1 | 1 | training exited 1, run.json status running;" in table
 
