@@ -1,0 +1,74 @@
+"""benchmarks/screen_table.py on the committed HalfCheetah screen: one row per point, vanilla as reference."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+SCREEN = REPO / "results" / "halfcheetah-screen"
+
+
+def _module():
+    spec = importlib.util.spec_from_file_location("screen_table", REPO / "benchmarks" / "screen_table.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture()
+def screen(tmp_path: Path) -> Path:
+    if not (SCREEN / "vanilla").is_dir():
+        pytest.skip("results/halfcheetah-screen/vanilla is not in this checkout")
+    out = tmp_path / "screen"
+    shutil.copytree(SCREEN, out, ignore=shutil.ignore_patterns("final", "tb", "checkpoints", "*.png"))
+    return out
+
+
+def _seed_returns(screen: Path, point: str) -> list[float]:
+    return [
+        json.loads(p.read_text())["mean"]["return_vanilla"]
+        for p in sorted((screen / point).glob("seed_*/eval/summary.json"))
+    ]
+
+
+def test_every_point_gets_a_row_against_vanilla(screen: Path) -> None:
+    module = _module()
+    assert module.main([str(screen)]) == 0
+    written = json.loads((screen / "screen.json").read_text())
+    rows = {row["point"]: row for row in written["rows"]}
+    vanilla = rows["vanilla/vanilla"]
+    assert vanilla["kernel"] == "vanilla" and vanilla["relative_return"] == 1.0
+    assert vanilla["relative_actuation"] == pytest.approx(1.0)
+    returns = _seed_returns(screen, "vanilla/vanilla")
+    assert vanilla["return_mean"] == pytest.approx(np.mean(returns))
+    assert vanilla["return_std"] == pytest.approx(np.std(returns, ddof=1))
+    shaped = [row for row in rows.values() if row["kernel"] != "vanilla"]
+    assert shaped and all(row["hdot"] in {"analytic", "difference"} for row in shaped)
+    auto = rows["auto/points/weight=auto,hdot=difference"]
+    assert auto["weight"].startswith("auto (") and auto["relative_return"] == pytest.approx(
+        auto["return_mean"] / vanilla["return_mean"]
+    )
+    best = max((r for r in shaped if r["kernel"] == "exponential"), key=lambda r: r["return_mean"])
+    assert written["picks"]["exponential"] == best["point"]
+    table = (screen / "screen.md").read_text()
+    assert table.count("\n| `") == len(rows) and "**(pick)**" in table
+
+
+def test_a_point_with_one_seed_is_shown_but_not_picked(screen: Path) -> None:
+    module = _module()
+    for seed_dir in sorted(screen.glob("*/points/*/seed_1")):
+        shutil.rmtree(seed_dir)
+    rows = module.screen_rows(module.find_runs(screen))
+    assert any(row["kernel"] != "vanilla" and row["seeds"] == [0] for row in rows)
+    assert module.picks(rows) == {}
+
+
+def test_a_screen_without_runs_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(SystemExit, match="no evaluated run"):
+        _module().main([str(tmp_path)])
