@@ -247,8 +247,9 @@ def test_failed_points_are_listed_not_dropped(tmp_path: Path, monkeypatch: pytes
     assert [(p["name"], p["rank"], p["status"]) for p in ranked] == [
         ("gamma=1", 1, "finished"), ("gamma=0.1", 2, "finished"), ("gamma=2", None, "failed"),
     ]  # fmt: skip
+    # The sample std of 5 and 6.
     assert ranked[0]["metric"] | {"per_seed": None} == {"name": "return_vanilla", "mean": 5.5, "std": 2**-0.5, "n": 2,
-                                                         "per_seed": None}  # fmt: skip (sample std of 5 and 6)
+                                                         "per_seed": None}  # fmt: skip
     assert ranked[2]["n_failed"] == 2 and "train.log" in ranked[2]["runs"][0]["error"]
     assert (out / "sweep.png").is_file() and not (out / "heatmap.png").exists()
     table = (out / "ranking.md").read_text(encoding="utf-8")
