@@ -27,6 +27,7 @@ import numpy as np
 
 from bfc.compiler.lock import read_lock
 from bfc.errors import BfcError
+from bfc.experiment.comparison import eval_energy_velocity
 from bfc.experiment.paper_metrics import pooled_actuation
 from bfc.experiment.runs import RunRecord, read_run
 from bfc.experiment.statistics import as_float, bootstrap_rng
@@ -57,22 +58,17 @@ def describe(record: RunRecord) -> dict[str, Any]:
     return {"kernel": barrier.kernel, "hdot": barrier.hdot, "weight": weight, "a": barrier.params.get("a")}
 
 
-def _episodes(record: RunRecord) -> tuple[np.ndarray, np.ndarray]:
-    rows = (record.eval_summary or {}).get("per_episode") or []
-    return (np.asarray([as_float(r.get("energy")) for r in rows]),
-            np.asarray([as_float(r.get("mean_velocity")) for r in rows]))  # fmt: skip
-
-
 def _mean(records: list[RunRecord], key: str) -> float:
     return float(np.mean([as_float((r.eval_summary or {}).get("mean", {}).get(key)) for r in records]))
 
 
 def screen_rows(points: dict[str, list[RunRecord]]) -> list[dict[str, Any]]:
     """One row per point; ``relative_*`` against the point whose runs are vanilla."""
-    refs = [name for name, runs in points.items() if describe(runs[0])["kernel"] == REFERENCE]
+    kinds = {name: describe(runs[0]) for name, runs in points.items()}  # one lock read per point
+    refs = [name for name, kind in kinds.items() if kind["kernel"] == REFERENCE]
     if len(refs) != 1:
         raise SystemExit(f"screen_table: expected one vanilla point, found {len(refs)}: {refs}")
-    actuation = pooled_actuation({name: [_episodes(r) for r in runs] for name, runs in points.items()},
+    actuation = pooled_actuation({name: [eval_energy_velocity(r) for r in runs] for name, runs in points.items()},
                                  refs[0], bootstrap_rng)  # fmt: skip
     ref_return = _mean(points[refs[0]], "return_vanilla")
     rows = []
@@ -80,7 +76,7 @@ def screen_rows(points: dict[str, list[RunRecord]]) -> list[dict[str, Any]]:
         returns = [as_float(r.eval_summary["mean"].get("return_vanilla")) for r in runs]
         relative = actuation[name]["relative"]
         rows.append({
-            "point": name, **describe(runs[0]), "seeds": sorted(r.seed for r in runs),
+            "point": name, **kinds[name], "seeds": sorted(r.seed for r in runs),
             "timesteps": sorted({int(r.info.get("timesteps_done") or 0) for r in runs}),
             "return_mean": float(np.mean(returns)),
             "return_std": float(np.std(returns, ddof=1)) if len(runs) > 1 else math.nan,

@@ -134,7 +134,6 @@ def compare(
         "backend": executor.backend, "executor": executor.describe(), "results": {},
     }  # fmt: skip
     by_key = {r.key: r for r in runs}
-    results: dict[str, int] = {}
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written
         out.mkdir(parents=True, exist_ok=True)
         write_json_atomic(out / "compare.json", request)
@@ -142,16 +141,15 @@ def compare(
         for result in executor.run(todo, retries):
             request["results"][result.key] = result.to_json()
             write_json_atomic(out / "compare.json", request)  # a report written meanwhile sees the exit codes
-            results[result.key] = result.exit_code
             where = by_key[result.key].out / "train.log"
             why = f" ({result.error})" if result.error else ""
             if progress is not None:
                 state = "finished" if result.ok else f"FAILED (exit {result.exit_code}){why}, see {where}"
                 progress(f"{result.key}: {state}")
     # Plan order, not completion order: a rerun that finds every run done then writes the same files.
-    results = {r.key: results[r.key] for r in runs if r.key in results}
     request["results"] = {r.key: request["results"][r.key] for r in runs if r.key in request["results"]}
     write_json_atomic(out / "compare.json", request)
+    results = {key: entry["exit_code"] for key, entry in request["results"].items()}
     if report:
         from bfc.experiment.report import write_report
 

@@ -52,7 +52,7 @@ from bfc.experiment.statistics import (
     stabilise_energy,
 )
 
-__all__ = ["CURVE_FIELDS", "EVAL_FIELDS", "PLOTS", "REFERENCE", "build_summary", "summary_json"]
+__all__ = ["CURVE_FIELDS", "EVAL_FIELDS", "PLOTS", "REFERENCE", "build_summary", "eval_energy_velocity", "summary_json"]
 
 REFERENCE = "vanilla"
 """The variant every relative number is relative to (the first variant when it is absent)."""
@@ -177,6 +177,13 @@ def _eval_rows(record: RunRecord) -> list[dict[str, Any]]:
     return (record.eval_summary or {}).get("per_episode") or []
 
 
+def eval_energy_velocity(record: RunRecord) -> tuple[np.ndarray, np.ndarray]:
+    """A run's eval episodes as ``(energy E [K], mean velocity [K])``, the input of the pooled actuation coefficient."""
+    rows = _eval_rows(record)
+    return (np.asarray([as_float(e.get("energy")) for e in rows]),
+            np.asarray([as_float(e.get("mean_velocity")) for e in rows]))  # fmt: skip
+
+
 def _velocity_energy_points(record: RunRecord, source: str) -> tuple[np.ndarray, np.ndarray]:
     rows = record.evals if source == "periodic evaluations" else record.episodes
     v = np.asarray([as_float(r.get("mean_velocity")) for r in rows], dtype=np.float64)
@@ -201,14 +208,7 @@ def _paper_section(
         return {"matched_tracking": paper_metrics.matched_tracking(tracking, reference, bootstrap_rng)}
     if mode != "velocity":
         return {}
-    episodes = {
-        v: [
-            (np.asarray([as_float(e.get("energy")) for e in _eval_rows(r)]),
-             np.asarray([as_float(e.get("mean_velocity")) for e in _eval_rows(r)]))
-            for r in rs
-        ]
-        for v, rs in evaluated.items()
-    }  # fmt: skip
+    episodes = {v: [eval_energy_velocity(r) for r in rs] for v, rs in evaluated.items()}
     runs = [r for rs in finished.values() for r in rs]
     source = "periodic evaluations" if runs and all(r.evals for r in runs) else "training episodes"
     points = {v: [_velocity_energy_points(r, source) for r in rs] for v, rs in finished.items()}
