@@ -102,27 +102,32 @@ def energy_to_stabilise(
 ) -> dict[str, list]:
     """CartPole: energy the policy spends until the pole is stabilised, from each initial angle.
 
-    Stabilised: ``|theta| < angle_tol`` and ``|theta_dot| < rate_tol`` for ``hold_steps`` consecutive steps
-    (0.5 s at 50 Hz); energy is summed up to the first of those steps. The tolerances are loose because
-    CartPole's bang-bang force (+/- 10 N every 20 ms) keeps a balanced pole's rate near 0.2-0.3 rad/s.
-    A start that never stabilises within ``max_steps`` (or falls) is reported with ``stabilised: False``
-    and the energy it spent.
+    Stabilised: ``|theta| < angle_tol`` and ``|theta_dot| < rate_tol`` for ``hold_steps`` consecutive steps;
+    the energy to stabilise is summed up to the first of those steps. Every start then runs on to
+    ``max_steps`` (or a fall), because a policy can keep the pole up without meeting the tolerances (a
+    continuous CartPole's TD3 policy wobbles a few degrees with a rate near 1 rad/s): such a start is
+    ``recovered`` (still up after ``max_steps``, i.e. no termination) but not stabilised, and
+    ``energy_abs_window`` (the whole window's ``sum |F dx|``) compares energies of policies over the same
+    horizon. A start that falls is neither; its energies are what it spent until the fall.
 
     Returns:
-        Lists, one entry per angle: ``angles``, ``energy`` (sum of the meter's work), ``energy_abs`` (its |.|),
-        ``steps`` and ``stabilised``.
+        Lists, one entry per angle: ``angles``, ``energy`` (sum of the meter's work until stabilised, or over
+        the window for a start that never is), ``energy_abs`` (its ``|.|``), ``steps`` (to stabilise, or run),
+        ``stabilised``, ``recovered`` and ``energy_abs_window``.
     """
     meter = env.meter
-    out: dict[str, list] = {"angles": [], "energy": [], "energy_abs": [], "steps": [], "stabilised": []}
+    keys = ("angles", "energy", "energy_abs", "steps", "stabilised", "recovered", "energy_abs_window")
+    out: dict[str, list] = {key: [] for key in keys}
     for angle in angles:
         env.reset(seed=0)
         cartpole = env.unwrapped
         cartpole.state = np.array([0.0, 0.0, angle, 0.0])
         obs = np.asarray(cartpole.state, dtype=np.float32)
         energy = energy_abs = 0.0
-        calm, done, stabilised, step = 0, False, False, 0
+        calm, fell, step, truncated = 0, False, 0, False
         first_calm_energy = (0.0, 0.0, 0)
-        while step < max_steps and not done:
+        at_stabilised: tuple[float, float, int] | None = None
+        while step < max_steps and not (fell or truncated):
             action, _ = model.predict(obs, deterministic=True)
             meter.before()
             obs, _, terminated, truncated, _ = env.step(action)
@@ -130,18 +135,20 @@ def energy_to_stabilise(
             energy += work
             energy_abs += work_abs
             step += 1
-            done = bool(terminated or truncated)
+            fell = bool(terminated)  # truncation (the env's time limit) is the end of the window, not a fall
+            if at_stabilised is not None:
+                continue
             if abs(obs[2]) < angle_tol and abs(obs[3]) < rate_tol:
                 if calm == 0:
                     first_calm_energy = (energy, energy_abs, step)
                 calm += 1
                 if calm >= hold_steps:
-                    stabilised = True
-                    break
+                    at_stabilised = first_calm_energy
             else:
                 calm = 0
-        e, e_abs, n = first_calm_energy if stabilised else (energy, energy_abs, step)
-        for key, value in zip(out, (angle, e, e_abs, n, stabilised), strict=True):
+        e, e_abs, n = at_stabilised if at_stabilised is not None else (energy, energy_abs, step)
+        row = (angle, e, e_abs, n, at_stabilised is not None, not fell, energy_abs)
+        for key, value in zip(keys, row, strict=True):
             out[key].append(value)
     return out
 

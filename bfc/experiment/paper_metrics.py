@@ -7,7 +7,9 @@ with Generators seeded per statistic (``rng(label)``), as in :mod:`bfc.experimen
 - **Stabilised starts** (CartPole): per variant the fraction of (run, start) pairs stabilised, with the count
   of runs. Energy to stabilise is compared only over the *common* starts: the initial angles that every
   evaluated run of the variant and of the reference stabilised. A run that stabilised nothing leaves no common
-  start, and the table says so instead of averaging the runs that worked.
+  start, and the table says so instead of averaging the runs that worked. The same over the *recovered*
+  starts (pole still up at the end of the window, stabilised or not): the energy of the whole window, so a
+  policy that keeps the pole up without meeting the stabilised tolerances is still compared.
 - **Pooled actuation coefficient** (walkers): ``mean E / mean v^2`` over all of a variant's eval episodes,
   relative to the reference's. A mean of per-episode ``E / v^2`` is ruled by the slowest episode; the pooled
   ratio is what the paper reads off its energy-velocity curve.
@@ -87,14 +89,15 @@ def _interval(point: float, low: float, high: float, **extra: Any) -> dict[str, 
 # ------------------------------------------------------------------------------------ stabilised starts
 
 
-def recovered_angle(angles: Sequence[float], stabilised: Sequence[bool]) -> float:
-    """The largest ``A`` such that every start with ``|angle| <= A`` stabilised (0 when the upright start did not).
+def recovered_angle(angles: Sequence[float], passed: Sequence[bool]) -> float:
+    """The largest ``A`` such that every start with ``|angle| <= A`` passed (0 when the upright start did not).
 
-    CartPole's barrier bound phi is read off this for trained vanilla policies (issue: "the largest start angle
-    a trained vanilla policy recovers from"): a start beyond a failed one does not count.
+    ``passed`` is a run's ``recovered`` flags (CartPole's barrier bound phi is read off this for trained vanilla
+    policies, issue: "the largest start angle a trained vanilla policy recovers from") or its ``stabilised``
+    ones. A start beyond a failed one does not count.
     """
     magnitude = np.round(np.abs(np.asarray(angles, dtype=np.float64)), 9)
-    ok = np.asarray(stabilised, dtype=bool)
+    ok = np.asarray(passed, dtype=bool)
     best = 0.0
     for m in np.unique(magnitude):  # ascending; both signs of one magnitude must hold
         if not ok[magnitude == m].all():
@@ -103,55 +106,106 @@ def recovered_angle(angles: Sequence[float], stabilised: Sequence[bool]) -> floa
     return best
 
 
+def _flags(runs: Sequence[dict[str, list]], key: str, width: int) -> np.ndarray | None:
+    """``runs``' boolean ``key`` lists as a ``[R, width]`` array; None when a run lacks it (an older eval)."""
+    if any(key not in r for r in runs):
+        return None
+    return np.asarray([[bool(x) for x in r[key]] for r in runs], dtype=bool).reshape(len(runs), width)
+
+
+def _values(runs: Sequence[dict[str, list]], key: str, width: int) -> np.ndarray | None:
+    if any(key not in r for r in runs):
+        return None
+    return np.asarray([[float(e) for e in r[key]] for r in runs], dtype=np.float64).reshape(len(runs), width)
+
+
+def _common_energy(
+    own: tuple[np.ndarray | None, np.ndarray | None],
+    ref: tuple[np.ndarray | None, np.ndarray | None],
+    angles: list[float],
+    rng: Any,
+) -> tuple[list[float], dict[str, Any]]:
+    """The starts every run of both passed, and the ratio of mean energy over them (CI over runs).
+
+    ``own`` and ``ref`` are ``(passed [R, A], energy [R, A])``; either part None (not recorded) or no common
+    start gives NaN.
+    """
+    (ok, energy), (ref_ok, ref_energy) = own, ref
+    n = 0 if ok is None else int(ok.shape[0])
+    ref_n = 0 if ref_ok is None else int(ref_ok.shape[0])
+    if ok is None or energy is None or ref_ok is None or ref_energy is None or not n or not ref_n:
+        return [], _interval(math.nan, math.nan, math.nan, n=n, reference_n=ref_n)
+    common = ok.all(axis=0) & ref_ok.all(axis=0)
+    point = low = high = math.nan
+    if common.any():
+        own_e, ref_e = list(energy[:, common].mean(axis=1)), list(ref_energy[:, common].mean(axis=1))
+
+        def ratio(a: Sequence[float], b: Sequence[float]) -> float:
+            return float(np.mean(a) / np.mean(b)) if np.mean(b) > 0 else math.nan
+
+        point, low, high = _bootstrap_runs(own_e, ref_e, ratio, rng)
+    common_angles = [a for a, c in zip(angles, common, strict=True) if c]
+    return common_angles, _interval(point, low, high, n=n, reference_n=ref_n)
+
+
+_STABILISE_COMPARISONS = (
+    ("stabilised", "energy", "common_angles", "relative_energy", "common_energy"),
+    ("recovered", "window", "common_recovered_angles", "relative_window_energy", "window_energy"),
+)
+"""(pass flags, energy, output keys, bootstrap label) of the two common-start energy comparisons."""
+
+
 def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: str, rng: Rng) -> dict[str, Any]:
-    """Stabilised fractions and the energy over common starts, per variant.
+    """Stabilised and recovered fractions, and the energy over common starts, per variant.
 
     Args:
         stabilise: Per variant, the ``stabilise`` record of each evaluated run (``angles``, ``energy_abs``,
-            ``stabilised``), all over the same angles.
+            ``stabilised``; from newer evals also ``recovered`` and ``energy_abs_window``), all over the same
+            angles.
         reference: The reference variant.
         rng: Generator of a statistic by label.
 
     Returns:
         Per variant: ``runs``, ``starts``, ``stabilised``, ``fraction``, ``per_run_fraction``,
-        ``recovered_angle`` per run (:func:`recovered_angle`), and against the
-        reference ``common_angles`` and ``relative_energy`` (ratio of mean energy over the common starts, CI).
+        ``stabilised_angle`` per run (:func:`recovered_angle` of its stabilised flags); ``recovered``,
+        ``recovered_fraction`` and ``recovered_angle`` per run (of its recovered flags; None for older evals);
+        and against the reference ``common_angles`` with ``relative_energy`` (energy to stabilise over the
+        starts every run of both stabilised) and ``common_recovered_angles`` with ``relative_window_energy``
+        (energy over the whole window over the starts every run of both recovered).
     """
-    grids: dict[str, tuple[np.ndarray, np.ndarray, list[float]]] = {}
+    grids: dict[str, dict[str, Any]] = {}
     for variant, runs in stabilise.items():
         angles = [round(float(a), 6) for a in runs[0]["angles"]] if runs else []
         width = len(angles)  # a variant with no evaluated run has a [0, 0] grid (reshape(0, -1) is ambiguous)
-        ok = np.asarray([[bool(x) for x in r["stabilised"]] for r in runs], dtype=bool).reshape(len(runs), width)
-        energy = np.asarray([[float(e) for e in r["energy_abs"]] for r in runs]).reshape(len(runs), width)
-        grids[variant] = (ok, energy, angles)
+        grids[variant] = {
+            "angles": angles,
+            "stabilised": _flags(runs, "stabilised", width),
+            "energy": _values(runs, "energy_abs", width),
+            "recovered": _flags(runs, "recovered", width),
+            "window": _values(runs, "energy_abs_window", width),
+        }
+    empty = {"angles": [], "stabilised": None, "energy": None, "recovered": None, "window": None}
+    ref = grids.get(reference, empty)
     out: dict[str, Any] = {}
-    ref_ok, ref_energy, ref_angles = grids.get(reference, (np.zeros((0, 0), bool), np.zeros((0, 0)), []))
-    for variant, (ok, energy, angles) in grids.items():
+    for variant, g in grids.items():
+        ok, recovered, angles = g["stabilised"], g["recovered"], g["angles"]
         entry: dict[str, Any] = {
             "runs": int(ok.shape[0]),
             "starts": int(ok.size),
             "stabilised": int(ok.sum()),
             "fraction": float(ok.mean()) if ok.size else math.nan,
             "per_run_fraction": ok.mean(axis=1).tolist() if ok.size else [],
-            "recovered_angle": [recovered_angle(angles, row) for row in ok],
+            "stabilised_angle": [recovered_angle(angles, row) for row in ok],
+            "recovered": None if recovered is None else int(recovered.sum()),
+            "recovered_fraction": float(recovered.mean()) if recovered is not None and recovered.size else math.nan,
+            "recovered_angle": None if recovered is None else [recovered_angle(angles, row) for row in recovered],
             "angles": angles,
         }
-        if angles == ref_angles and ok.shape[0] and ref_ok.shape[0]:
-            common = ok.all(axis=0) & ref_ok.all(axis=0)
-            if common.any():
-                own_e, ref_e = list(energy[:, common].mean(axis=1)), list(ref_energy[:, common].mean(axis=1))
-
-                def ratio(a: Sequence[float], b: Sequence[float]) -> float:
-                    return float(np.mean(a) / np.mean(b)) if np.mean(b) > 0 else math.nan
-
-                point, low, high = _bootstrap_runs(own_e, ref_e, ratio, rng(f"common_energy/{variant}"))
-            else:
-                point = low = high = math.nan
-            entry["common_angles"] = [a for a, c in zip(angles, common, strict=True) if c]
-            entry["relative_energy"] = _interval(point, low, high, n=int(ok.shape[0]), reference_n=int(ref_ok.shape[0]))
-        else:
-            entry["common_angles"] = []
-            entry["relative_energy"] = _interval(math.nan, math.nan, math.nan, n=int(ok.shape[0]), reference_n=0)
+        same = angles == ref["angles"]
+        for flags, energy, common_key, relative_key, label in _STABILISE_COMPARISONS:
+            own = (g[flags], g[energy]) if same else (None, None)
+            base = (ref[flags], ref[energy]) if same else (None, None)
+            entry[common_key], entry[relative_key] = _common_energy(own, base, angles, rng(f"{label}/{variant}"))
         out[variant] = entry
     return out
 

@@ -151,6 +151,29 @@ def _table_row(s: dict[str, Any], v: str, fields: list[str]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
+def _recovered_lines(s: dict[str, Any]) -> list[str]:
+    """CartPole: per variant the angles every start up to which recovered and stabilised, and the window energy."""
+    lines = []
+    ref = s["reference"]
+    for v in s["variants"]:
+        st = s["paper"]["stabilised_starts"].get(v) or {}
+        if not st.get("runs"):
+            continue
+        strict = ", ".join(f"{math.degrees(a):.0f}°" for a in st.get("stabilised_angle") or [])
+        line = f"- {v}: per run, the largest start angle up to which every start stabilised: {strict}"
+        if st.get("recovered_angle") is not None:
+            up = ", ".join(f"{math.degrees(a):.0f}°" for a in st["recovered_angle"])
+            line += (f"; recovered (the pole still up at the end of the window, stabilised or not): {up}; "
+                     f"starts recovered {st['recovered']}/{st['starts']}")  # fmt: skip
+            window = st.get("relative_window_energy") or {}
+            common = st.get("common_recovered_angles") or []
+            if v != ref and common:
+                line += (f"; energy over the whole window Σ |F·ẋ'·τ| over the {len(common)} start(s) every run of "
+                         f"both recovered, {v} / {ref}: {_fmt_interval(window)}")  # fmt: skip
+        lines.append(line + ".")
+    return lines
+
+
 def _matched_section(s: dict[str, Any]) -> list[str]:
     matched = (s.get("paper") or {}).get("matched_velocity")
     if not matched:
@@ -252,11 +275,7 @@ def _table_section(s: dict[str, Any]) -> list[str]:
                      f"of {ref} stabilised; 'starts stabilised' counts every (run, start) pair, so a run that "
                      "failed is never dropped. The absolute column averages each run over its own stabilised "
                      "starts.")  # fmt: skip
-        for v in s["variants"]:
-            angles = (s["paper"]["stabilised_starts"].get(v) or {}).get("recovered_angle") or []
-            if angles:
-                degrees = ", ".join(f"{math.degrees(a):.0f}°" for a in angles)
-                lines.append(f"- {v}: largest start angle up to which every start stabilised, per run: {degrees}.")
+        lines += _recovered_lines(s)
     targets = ", ".join(f"{float(f):.0%}: {_fmt(t)}{unit}" for f, t in s["targets"].items())
     lines += [
         f"- Time: learning curve of `{metric}` from {s.get('curve_source', 'training episodes')} in {N_BINS} bins "

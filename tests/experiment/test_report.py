@@ -241,6 +241,52 @@ def test_a_run_that_stabilised_nothing_leaves_no_common_start_and_is_counted(tmp
     assert "no start stabilised by every run of both" in md and "3/6 = 50% (2)" in md
 
 
+def test_recovered_starts_compare_the_window_energy_where_few_starts_stabilise(tmp_path: Path) -> None:
+    out = tmp_path / "cp"
+    write_compare(out, ["vanilla", "quadratic"], [0, 1])
+    angles = [-0.2, 0.0, 0.2]
+    # vanilla keeps the pole up from every start of run 0 and from -0.2 and 0 of run 1, stabilising only 0;
+    # quadratic recovers everything and stabilises everything.
+    runs = {
+        "vanilla": [([False, True, False], [True, True, True], [10.0, 2.0, 12.0]),
+                    ([False, True, False], [True, True, False], [14.0, 2.0, 3.0])],
+        "quadratic": [([True] * 3, [True] * 3, [5.0, 1.0, 6.0]), ([True] * 3, [True] * 3, [7.0, 1.0, 6.0])],
+    }  # fmt: skip
+    for variant, seeds in runs.items():
+        for seed, (ok, up, window) in enumerate(seeds):
+            st = {"angles": angles, "energy": [1.0] * 3, "energy_abs": [1.0] * 3, "steps": [10] * 3,
+                  "stabilised": ok, "recovered": up, "energy_abs_window": window}  # fmt: skip
+            write_run(out / variant / f"seed_{seed}", variant, seed, ramp(400.0), {}, stabilise=st, velocity=False)
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    starts = summary["paper"]["stabilised_starts"]
+    assert starts["vanilla"]["recovered"] == 5 and starts["vanilla"]["recovered_angle"] == [0.2, 0.0]
+    assert starts["vanilla"]["stabilised_angle"] == [0.0, 0.0]
+    quad = starts["quadratic"]
+    assert quad["common_angles"] == [0.0] and quad["common_recovered_angles"] == [-0.2, 0.0]
+    # Over -0.2 and 0: quadratic's runs spend (5 + 1) / 2 and (7 + 1) / 2, vanilla's (10 + 2) / 2 and (14 + 2) / 2.
+    window = quad["relative_window_energy"]
+    assert window["mean"] == pytest.approx((3.0 + 4.0) / 2 / ((6.0 + 8.0) / 2))
+    assert window["ci_low"] <= window["mean"] <= window["ci_high"]
+    md = (out / "report.md").read_text()
+    assert "- vanilla: per run, the largest start angle up to which every start stabilised: 0°, 0°; recovered" in md
+    assert "11°, 0°; starts recovered 5/6." in md
+    assert "over the 2 start(s) every run of both recovered, quadratic / vanilla: 0.50 [" in md
+
+
+def test_older_evals_without_recovered_flags_leave_the_window_comparison_out(tmp_path: Path) -> None:
+    out = tmp_path / "cp"
+    write_compare(out, ["vanilla", "quadratic"], [0])
+    for variant in ("vanilla", "quadratic"):
+        st = {"angles": [0.0], "energy": [1.0], "energy_abs": [1.0], "steps": [10], "stabilised": [True]}
+        write_run(out / variant / "seed_0", variant, 0, ramp(400.0), {}, stabilise=st, velocity=False)
+    write_report(out, evaluate=False)
+    quad = json.loads((out / "summary.json").read_text())["paper"]["stabilised_starts"]["quadratic"]
+    assert quad["recovered"] is None and quad["recovered_angle"] is None and quad["common_recovered_angles"] == []
+    assert quad["relative_window_energy"]["mean"] is None and quad["relative_energy"]["mean"] == pytest.approx(1.0)
+    assert "recovered" not in (out / "report.md").read_text().split("## Plots")[0].split("## Results")[1]
+
+
 def test_failed_and_unevaluated_runs_are_marked(walker_dir: Path) -> None:
     (walker_dir / "vanilla" / "seed_0" / "eval" / "summary.json").unlink()  # finished, no model: evaluation fails
     failed = walker_dir / "exponential" / "seed_2"
