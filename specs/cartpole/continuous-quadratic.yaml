@@ -1,20 +1,25 @@
 # CartPole as the paper ran it (Nilaksh et al., ICRA 2024, Sec. IV-A): bfc/CartPoleContinuous-v0, a continuous
 # force F = 10 N * a, termination only past horizontal or off the track, training starts uniform in +/- 40 deg.
-# Quadratic barrier on the pole angle, bound phi = 40 deg = 0.698 rad: the largest start angle of the
-# protocol. (The issue asks for the largest start a trained vanilla policy recovers from; the measured figure
-# is in results/cartpole-continuous/README.md once the comparison has run.)
-# weight: auto scales the barrier to 0.1 of the task reward's magnitude under random actions; hdot: difference
-# is the unbiased dh/dt (sums to h_T - h_0 over an episode).
+# Quadratic barrier on the pole angle, bound phi = 30 deg = 0.524 rad:
+# the largest start angle a trained vanilla policy recovers from, measured: both vanilla TD3 runs of
+# results/cartpole-continuous-phi40/ (seeds 0-1, 100k steps, trained with this spec at phi = 40 deg) keep the
+# pole up from every start of the protocol up to +/-30 deg and fall from +/-35 and +/-40 deg (`bfc evaluate`,
+# stabilise.recovered). Training starts beyond 30 deg so begin outside the bound, and the barrier pushes back.
+# weight 1, the paper's r' = r + dh/dt + gamma h (its CartPole closed form r' = 1 + a((phi^2 - theta^2) - 2 theta
+# omega) has no weight), not weight: auto: auto's probe drives CartPole with random actions, the pole falls past
+# horizontal within about 34 steps, and the term's mean |r_BF| there (370 for this barrier at weight 1, 4.0 for
+# the quadratic) set the weight to 0.0002 (0.018): a barrier worth 0.0002 of the task reward inside the bound,
+# i.e. vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
 env: bfc/CartPoleContinuous-v0
 barriers:
   - name: pole_angle
     type: quadratic
     indices: [2]
     velocity_indices: [3]
-    bounds: [[-0.698, 0.698]]
+    bounds: [[-0.524, 0.524]]
     delta: {a: 1.0}
     gamma: 1.0
-    weight: auto
+    weight: 1.0
     hdot: difference
 # TD3 as in the paper; rl-baselines3-zoo's TD3 Pendulum-v1 settings (gamma 0.98, lr 1e-3, Gaussian noise 0.1,
 # train_freq 1), with a shorter random warm-up (5k steps) and net [256, 256] (zoo: [400, 300]) so that 15 runs
