@@ -64,18 +64,20 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
 }
 
 out="$repo/results"
-# Issue 15: the Go1 at the CPU recipe's budget (14.7M steps, 80-95 min for a vanilla/exponential pair side by
-# side). One seed per item: a pair is what two cores finish together.
+# Issue 15: the Go1 at the CPU recipe's budget (14.7M steps; a vanilla/exponential pair side by side takes 80-95 min
+# on the velocity and angle tasks, about 130 min on jump, whose collection is slower: 6.5 s per iteration against
+# 4.1 s). One seed per item: a pair is what two cores finish together.
 run go1-velocity-cpu-seeds 95 compare specs/go1/velocity-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
 run go1-angle-seed0 95 compare specs/go1/angle-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
-run go1-jump-seed0 95 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+run go1-jump-seed0 135 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 run go1-angle-seed1 95 compare specs/go1/angle-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
-run go1-jump-seed1 95 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
-# Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps, about 25 min per run, so 75 min for the
-# 6 runs of two seeds; the compare runs seed by seed, so the later items only add seeds).
-run cartpole-continuous-seeds01 75 compare specs/cartpole/continuous-exponential.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
-run cartpole-continuous-seeds23 75 compare specs/cartpole/continuous-exponential.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
-run cartpole-continuous-seed4 50 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+run go1-jump-seed1 135 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+# Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps, 34-35 min per run two at a time, so 105 min
+# for the 6 runs of two seeds; the compare runs seed by seed, so the later items only add seeds). The vanilla runs
+# of results/cartpole-continuous-phi40 are not reused: they were trained with phi = 40 deg (see its README).
+run cartpole-continuous-seeds01 105 compare specs/cartpole/continuous-exponential.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+run cartpole-continuous-seeds23 105 compare specs/cartpole/continuous-exponential.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+run cartpole-continuous-seed4 55 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
 # Issue 16: the delta screen on HalfCheetah with TD3 (2 seeds, 60k steps, about 15-25 min per run; one
 # exponential a per item, so that an item fits what is left of a session).
 run halfcheetah-screen-vanilla 25 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/vanilla"
