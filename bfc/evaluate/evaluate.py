@@ -108,7 +108,8 @@ def energy_to_stabilise(
     continuous CartPole's TD3 policy wobbles a few degrees with a rate near 1 rad/s): such a start is
     ``recovered`` (still up after ``max_steps``, i.e. no termination) but not stabilised, and
     ``energy_abs_window`` (the whole window's ``sum |F dx|``) compares energies of policies over the same
-    horizon. A start that falls is neither; its energies are what it spent until the fall.
+    horizon. A start that falls is not recovered (even if it stabilised before), and its window energy is
+    what it spent until the fall.
 
     Returns:
         Lists, one entry per angle: ``angles``, ``energy`` (sum of the meter's work until stabilised, or over
