@@ -7,9 +7,9 @@
 # stabilise.recovered). Training starts beyond 30 deg so begin outside the bound, and the barrier pushes back.
 # weight 1, the paper's r' = r + dh/dt + gamma h (its CartPole closed form r' = 1 + a((phi^2 - theta^2) - 2 theta
 # omega) has no weight), not weight: auto: auto's probe drives CartPole with random actions, the pole falls past
-# horizontal within about 34 steps, and the term's mean |r_BF| there (370 for this barrier at weight 1, 4.0 for
-# the quadratic) set the weight to 0.0002 (0.018): a barrier worth 0.0002 of the task reward inside the bound,
-# i.e. vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
+# horizontal within about 34 steps, and the term's mean |r_BF| there (4.0 for this barrier at weight 1, 370 for
+# the exponential) set the weight to 0.018 (0.0002): inside the bound the barrier was then worth at most 0.005 of
+# the task reward (0.018 phi^2), close to vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
 env: bfc/CartPoleContinuous-v0
 barriers:
   - name: pole_angle
