@@ -65,13 +65,13 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
 
 out="$repo/results"
 # Issue 15: the Go1 at the CPU recipe's budget (14.7M steps; a vanilla/exponential pair side by side takes 80-95 min
-# on the velocity and angle tasks, about 130 min on jump, whose collection is slower: 6.5 s per iteration against
+# on the velocity and angle tasks, 108-113 min on jump, whose collection is slower: 5.5 s per iteration against
 # 4.1 s). One seed per item: a pair is what two cores finish together.
 run go1-velocity-cpu-seeds 95 compare specs/go1/velocity-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
 run go1-angle-seed0 95 compare specs/go1/angle-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
-run go1-jump-seed0 135 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+run go1-jump-seed0 120 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 run go1-angle-seed1 95 compare specs/go1/angle-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
-run go1-jump-seed1 135 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+run go1-jump-seed1 120 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 # Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps, 34-35 min per run two at a time, so 105 min
 # for the 6 runs of two seeds; the compare runs seed by seed, so the later items only add seeds). The vanilla runs
 # of results/cartpole-continuous-phi40 are not reused: they were trained with phi = 40 deg (see its README).
