@@ -214,8 +214,13 @@ def evaluate_command(
         console.print("energy to stabilise (sum |F xdot' tau|) by initial angle:")
         recovered = s.get("recovered") or [None] * len(s["angles"])  # older evals: not recorded
         for angle, energy, ok, up in zip(s["angles"], s["energy_abs"], s["stabilised"], recovered, strict=True):
-            note = "" if ok else "  (not stabilised; still up at the end)" if up else "  (not stabilised)"
-            console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{note if up is not False else '  (fell)'}")
+            if up is False:
+                note = "  (fell)"
+            elif ok:
+                note = ""
+            else:
+                note = "  (not stabilised; still up at the end)" if up else "  (not stabilised)"
+            console.print(f"  {angle:+.3f} rad: {energy:8.3f} J{note}")
     if "tracking" in summary:
         t = summary["tracking"]
         quantity, unit = t.get("quantity", "forward_velocity"), t.get("unit", "m/s")

@@ -106,17 +106,12 @@ def recovered_angle(angles: Sequence[float], passed: Sequence[bool]) -> float:
     return best
 
 
-def _flags(runs: Sequence[dict[str, list]], key: str, width: int) -> np.ndarray | None:
-    """``runs``' boolean ``key`` lists as a ``[R, width]`` array; None when a run lacks it (an older eval)."""
+def _grid(runs: Sequence[dict[str, list]], key: str, width: int, kind: type) -> np.ndarray | None:
+    """``runs``' ``key`` lists as a ``[R, width]`` array of ``kind`` (bool or float); None if a run lacks it."""
     if any(key not in r for r in runs):
         return None
-    return np.asarray([[bool(x) for x in r[key]] for r in runs], dtype=bool).reshape(len(runs), width)
-
-
-def _values(runs: Sequence[dict[str, list]], key: str, width: int) -> np.ndarray | None:
-    if any(key not in r for r in runs):
-        return None
-    return np.asarray([[float(e) for e in r[key]] for r in runs], dtype=np.float64).reshape(len(runs), width)
+    dtype = bool if kind is bool else np.float64
+    return np.asarray([[kind(x) for x in r[key]] for r in runs], dtype=dtype).reshape(len(runs), width)
 
 
 def _common_energy(
@@ -179,10 +174,10 @@ def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: st
         width = len(angles)  # a variant with no evaluated run has a [0, 0] grid (reshape(0, -1) is ambiguous)
         grids[variant] = {
             "angles": angles,
-            "stabilised": _flags(runs, "stabilised", width),
-            "energy": _values(runs, "energy_abs", width),
-            "recovered": _flags(runs, "recovered", width),
-            "window": _values(runs, "energy_abs_window", width),
+            "stabilised": _grid(runs, "stabilised", width, bool),
+            "energy": _grid(runs, "energy_abs", width, float),
+            "recovered": _grid(runs, "recovered", width, bool),
+            "window": _grid(runs, "energy_abs_window", width, float),
         }
     empty = {"angles": [], "stabilised": None, "energy": None, "recovered": None, "window": None}
     ref = grids.get(reference, empty)
