@@ -4,12 +4,15 @@
 # committed, so a run stopped by the end of a session is trained again by the next one unless its machine
 # kept them. Each command's output goes to results/<name>.compare.log.
 #
-#   [QUEUE_UNTIL=TIME] bash results/queue.sh [SNAPSHOT_DIR]
+#   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] bash results/queue.sh [SNAPSHOT_DIR]
 #
 # QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min") is when the machine will be gone. An item whose
 # estimate (the minutes after its name, on a quiet 2-core machine, for the whole item) would end after it is
 # skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
 # further down still run. So the cores are not spent on runs that a session's end would throw away.
+# QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
+# seed 1 ran at 7.2 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
+# nothing else running), so time one iteration of a running item against its estimate and pass the ratio.
 #
 # It trains from a snapshot of the committed code (git archive HEAD into SNAPSHOT_DIR, default
 # /tmp/bfc-queue-snapshot, made once), so editing bfc/ while it runs does not change a batch half-way.
@@ -38,10 +41,16 @@ if [ -n "${QUEUE_UNTIL:-}" ]; then
   fi
   echo "== items must end by $(date -d "@$until_epoch" -Is)"
 fi
+slowdown=${QUEUE_SLOWDOWN:-1}
+if ! [[ "$slowdown" =~ ^[0-9]*\.?[0-9]+$ ]] || ! awk -v f="$slowdown" 'BEGIN { exit !(f > 0) }'; then
+  echo "queue.sh: QUEUE_SLOWDOWN='$slowdown' is not a positive number; give e.g. QUEUE_SLOWDOWN=1.8" >&2
+  exit 2
+fi
 skipped_outs=" "
 
 run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
-  local name=$1 minutes=$2
+  local name=$1 minutes
+  minutes=$(awk -v m="$2" -v f="$slowdown" 'BEGIN { printf "%d", m * f + 0.999 }')  # rounded up
   shift 2
   local out_dir="" prev=""
   for arg in "$@"; do
@@ -65,8 +74,9 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
 
 out="$repo/results"
 # Issue 15: the Go1 at the CPU recipe's budget (14.7M steps; a vanilla/exponential pair side by side takes 80-95 min
-# on the velocity and angle tasks, 108-113 min on jump, whose collection is slower: 5.5 s per iteration against
-# 4.1 s). One seed per item: a pair is what two cores finish together.
+# on the velocity and angle tasks, 108-113 min on jump; not the task's doing: jump's PPO updates, which do not
+# depend on the task, were slower by as much, so that session's machine was). One seed per item: a pair is
+# what two cores finish together.
 run go1-velocity-cpu-seeds 95 compare specs/go1/velocity-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
 run go1-angle-seed0 95 compare specs/go1/angle-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
 run go1-jump-seed0 120 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"

@@ -5,6 +5,7 @@ variants exist, the seeds parse, and for ``sweep`` every grid point yields a val
 against a stub Python to check what ``QUEUE_UNTIL`` starts and skips.
 """
 
+import math
 import os
 import re
 import shlex
@@ -67,7 +68,7 @@ def test_each_queued_command_is_valid(name: str, args: list[str], tmp_path: Path
             point_spec(loaded, point)
 
 
-def _run_queue(tmp_path: Path, until: str) -> subprocess.CompletedProcess[str]:
+def _run_queue(tmp_path: Path, until: str, slowdown: str | None = None) -> subprocess.CompletedProcess[str]:
     """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training."""
     repo = tmp_path / "repo"
     (repo / "results").mkdir(parents=True)
@@ -78,19 +79,28 @@ def _run_queue(tmp_path: Path, until: str) -> subprocess.CompletedProcess[str]:
     snapshot = tmp_path / "snapshot"
     (snapshot / "bfc").mkdir(parents=True)  # an existing snapshot: nothing is archived
     env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls")}
+    env.pop("QUEUE_SLOWDOWN", None)
+    if slowdown is not None:
+        env["QUEUE_SLOWDOWN"] = slowdown
     return subprocess.run(["bash", str(QUEUE), str(snapshot)], env=env, capture_output=True, text=True, timeout=60)
+
+
+def _expected_starts(deadline_min: int, slowdown: float) -> list[str]:
+    """The items a deadline ``deadline_min`` away starts, each estimate times ``slowdown``, in order."""
+    expected, skipped_outs = [], set()
+    for name, minutes, args in _items():
+        out = args[args.index("--out") + 1]
+        if out in skipped_outs or math.ceil(minutes * slowdown) > deadline_min:
+            skipped_outs.add(out)
+            continue
+        expected.append(name)
+    return expected
 
 
 def test_a_deadline_skips_what_would_not_finish_and_what_builds_on_it(tmp_path: Path) -> None:
     done = _run_queue(tmp_path, "+60 min")
     assert done.returncode == 0, done.stderr
-    expected, skipped_outs = [], set()
-    for name, minutes, args in _items():
-        out = args[args.index("--out") + 1]
-        if out in skipped_outs or minutes > 60:
-            skipped_outs.add(out)
-            continue
-        expected.append(name)
+    expected = _expected_starts(60, 1.0)
     started = re.findall(r"start ([a-z0-9.-]+) ", done.stdout)
     assert started == expected and 0 < len(started) < len(_items())
     calls = (tmp_path / "calls").read_text().splitlines()
@@ -101,3 +111,18 @@ def test_a_deadline_skips_what_would_not_finish_and_what_builds_on_it(tmp_path: 
 def test_an_unreadable_deadline_is_refused(tmp_path: Path) -> None:
     done = _run_queue(tmp_path, "half past never")
     assert done.returncode == 2 and "QUEUE_UNTIL" in done.stderr and not (tmp_path / "calls").exists()
+
+
+def test_a_slowdown_scales_every_estimate(tmp_path: Path) -> None:
+    done = _run_queue(tmp_path, "+100 min", slowdown="1.8")
+    assert done.returncode == 0, done.stderr
+    started = re.findall(r"start ([a-z0-9.-]+) ", done.stdout)
+    assert started == _expected_starts(100, 1.8)
+    assert started != _expected_starts(100, 1.0)  # the factor changed what runs
+    assert "start halfcheetah-screen-vanilla (about 45 min)" in done.stdout  # 25 min x 1.8, shown as scaled
+
+
+@pytest.mark.parametrize("slowdown", ["0", "-1", "fast", "1.5x"])
+def test_an_unreadable_slowdown_is_refused(tmp_path: Path, slowdown: str) -> None:
+    done = _run_queue(tmp_path, "+60 min", slowdown=slowdown)
+    assert done.returncode == 2 and "QUEUE_SLOWDOWN" in done.stderr and not (tmp_path / "calls").exists()
