@@ -11,7 +11,7 @@
 # skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
 # further down still run. So the cores are not spent on runs that a session's end would throw away.
 # QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
-# seed 1 ran at 7.2 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
+# seed 1 ran at 5-7 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
 # nothing else running), so time one iteration of a running item against its estimate and pass the ratio.
 #
 # It trains from a snapshot of the committed code (git archive HEAD into SNAPSHOT_DIR, default
