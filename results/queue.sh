@@ -50,7 +50,7 @@ skipped_outs=" "
 
 run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
   local name=$1 minutes
-  minutes=$(awk -v m="$2" -v f="$slowdown" 'BEGIN { printf "%d", m * f + 0.999 }')  # rounded up
+  minutes=$(awk -v m="$2" -v f="$slowdown" 'BEGIN { x = m * f; c = int(x); if (c < x) c++; print c }')  # ceil
   shift 2
   local out_dir="" prev=""
   for arg in "$@"; do
