@@ -309,6 +309,20 @@ _GpusOption = Annotated[
     float | None, typer.Option("--gpus-per-run", min=0.0, help="Ray: GPUs reserved per run (default 0).")
 ]
 
+_PendingOption = Annotated[
+    bool,
+    typer.Option(
+        "--pending",
+        help="Only print the runs still to train (one per line: run, status, steps done of asked) and exit 0 "
+        "without training or writing anything; no output means a rerun only rewrites the report.",
+    ),
+]
+
+
+def _echo_lines(lines: list[str]) -> None:
+    for line in lines:
+        typer.echo(line)
+
 
 @app.command("compare")
 @_user_errors
@@ -326,15 +340,23 @@ def compare_command(
     address: _AddressOption = None,
     cpus_per_run: _CpusOption = None,
     gpus_per_run: _GpusOption = None,
+    pending: _PendingOption = False,
 ) -> None:
     """Train vanilla and shaped variants of SPEC over seeds, then write report.md and plots."""
     from bfc.experiment.compare import compare, parse_seeds
 
+    out = out or Path("runs") / f"compare-{spec.stem}"
+    variant_names = [v.strip() for v in variants.split(",") if v.strip()]
+    if pending:
+        from bfc.experiment.pending import compare_pending
+
+        _echo_lines(compare_pending(spec, out, parse_seeds(seeds), variant_names, timesteps))
+        return
     results = compare(
         spec,
-        out or Path("runs") / f"compare-{spec.stem}",
+        out,
         seeds=parse_seeds(seeds),
-        variants=[v.strip() for v in variants.split(",") if v.strip()],
+        variants=variant_names,
         timesteps=timesteps,
         jobs=jobs,
         retries=retries,
@@ -375,12 +397,18 @@ def sweep_command(
     address: _AddressOption = None,
     cpus_per_run: _CpusOption = None,
     gpus_per_run: _GpusOption = None,
+    pending: _PendingOption = False,
 ) -> None:
     """Grid search over barrier parameters: short trainings in parallel, a ranked table and a heat map."""
     from bfc.experiment.compare import parse_seeds
     from bfc.experiment.sweep import sweep
 
     out = out or Path("runs") / f"sweep-{spec.stem}"
+    if pending:
+        from bfc.experiment.pending import sweep_pending
+
+        _echo_lines(sweep_pending(spec, out, param, parse_seeds(seeds), timesteps))
+        return
     ranked = sweep(
         spec,
         out,

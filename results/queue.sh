@@ -10,6 +10,8 @@
 # estimate (the minutes after its name, on a quiet 2-core machine, for the whole item) would end after it is
 # skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
 # further down still run. So the cores are not spent on runs that a session's end would throw away.
+# An item whose runs have all finished (`bfc compare/sweep ... --pending` prints nothing) is never skipped: it
+# only rewrites its report, and skipping it would skip every later item with its --out.
 # QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
 # seed 1 ran at 5-7 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
 # nothing else running), so time one iteration of a running item against its estimate and pass the ratio.
@@ -62,9 +64,17 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     return
   fi
   if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
-    echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"
-    skipped_outs+="$out_dir "
-    return
+    # An item whose runs have all finished only rewrites its report, so the deadline does not apply to it (nor,
+    # through skipped_outs, to the later items that build on it). A failing check (e.g. a snapshot older than
+    # --pending) counts as "runs left".
+    local left
+    if left=$(cd "$snap" && PYTHONPATH="$snap" "$py" -m bfc.cli "$@" --pending 2>/dev/null) && [ -z "$left" ]; then
+      echo "== $(date -Is) $name: every run has finished, so it runs despite the deadline (it only reports)"
+    else
+      echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"
+      skipped_outs+="$out_dir "
+      return
+    fi
   fi
   echo "== $(date -Is) start $name (about $minutes min)"
   (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@") > "$repo/results/$name.compare.log" 2>&1

@@ -68,17 +68,36 @@ def test_each_queued_command_is_valid(name: str, args: list[str], tmp_path: Path
             point_spec(loaded, point)
 
 
-def _run_queue(tmp_path: Path, until: str, slowdown: str | None = None) -> subprocess.CompletedProcess[str]:
-    """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training."""
+# The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
+# nothing: every run finished), or fails when $QUEUE_DONE is "fail"; any other call is recorded in $QUEUE_CALLS.
+_STUB = """#!/bin/sh
+case " $* " in
+  *" --pending "*)
+    [ "$QUEUE_DONE" = fail ] && exit 2
+    [ -n "$QUEUE_DONE" ] && echo "$*" | grep -qF -f "$QUEUE_DONE" && exit 0
+    echo "vanilla/seed_0: missing"; exit 0;;
+esac
+echo "$@" >> "$QUEUE_CALLS"
+"""
+
+
+def _run_queue(
+    tmp_path: Path, until: str, slowdown: str | None = None, done: str | None = None
+) -> subprocess.CompletedProcess[str]:
+    """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training.
+
+    ``done``: the file of command-line fragments whose items the stub's ``--pending`` calls finished, or "fail".
+    """
     repo = tmp_path / "repo"
     (repo / "results").mkdir(parents=True)
     stub = repo / ".venv" / "bin" / "python"
     stub.parent.mkdir(parents=True)
-    stub.write_text('#!/bin/sh\necho "$@" >> "$QUEUE_CALLS"\n')
+    stub.write_text(_STUB)
     stub.chmod(stub.stat().st_mode | stat.S_IEXEC)
     snapshot = tmp_path / "snapshot"
     (snapshot / "bfc").mkdir(parents=True)  # an existing snapshot: nothing is archived
-    env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls")}
+    env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls"),
+                        "QUEUE_DONE": done or ""}  # fmt: skip
     env.pop("QUEUE_SLOWDOWN", None)
     if slowdown is not None:
         env["QUEUE_SLOWDOWN"] = slowdown
@@ -126,3 +145,30 @@ def test_a_slowdown_scales_every_estimate(tmp_path: Path) -> None:
 def test_an_unreadable_slowdown_is_refused(tmp_path: Path, slowdown: str) -> None:
     done = _run_queue(tmp_path, "+60 min", slowdown=slowdown)
     assert done.returncode == 2 and "QUEUE_SLOWDOWN" in done.stderr and not (tmp_path / "calls").exists()
+
+
+def _fragment(name: str) -> str:
+    """The part of item ``name``'s bfc command line that tells it from every other item."""
+    args = next(args for item, _, args in _items() if item == name)
+    return " ".join(args[1 : args.index("--out")])  # the stub sees $out expanded; what comes before is verbatim
+
+
+def test_a_finished_item_runs_past_the_deadline_and_does_not_skip_what_builds_on_it(tmp_path: Path) -> None:
+    # go1-jump-seed0 (120 min) is finished; go1-jump-seed1 builds on it (same --out) and fits a 125-min deadline.
+    names = [name for name, _, _ in _items()]
+    minutes = dict((name, m) for name, m, _ in _items())
+    assert names.index("go1-jump-seed0") < names.index("go1-jump-seed1") and minutes["go1-jump-seed0"] > 100
+    done = tmp_path / "done"
+    done.write_text(_fragment("go1-jump-seed0") + "\n", encoding="utf-8")
+    ran = _run_queue(tmp_path, "+100 min", done=str(done))
+    assert ran.returncode == 0, ran.stderr
+    assert "go1-jump-seed0: every run has finished, so it runs despite the deadline" in ran.stdout
+    started = re.findall(r"start ([a-z0-9.-]+) ", ran.stdout)
+    assert "go1-jump-seed0" in started
+    # go1-jump-seed1 still has runs to train, so the deadline decides it (120 > 100 min): skipped for its own
+    # estimate, not because it "builds on a skipped item".
+    assert "skip go1-jump-seed1: about 120 min" in ran.stdout
+
+    failing = _run_queue(tmp_path / "failing", "+100 min", done="fail")  # e.g. a snapshot without --pending
+    assert failing.returncode == 0, failing.stderr
+    assert re.findall(r"start ([a-z0-9.-]+) ", failing.stdout) == _expected_starts(100, 1.0)
