@@ -96,6 +96,10 @@ run go1-jump-seed1 120 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants va
 # for the 6 runs of two seeds; the compare runs seed by seed, so the later items only add seeds). The vanilla runs
 # of results/cartpole-continuous-phi40 are not reused: they were trained with phi = 40 deg (see its README).
 run cartpole-continuous-seeds01 105 compare specs/cartpole/continuous-exponential.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+# The exponential barrier at a = 1 (b = 5, weight 1) learned little on seeds 0-1 (eval return 66 and 125
+# against vanilla's 498; its mean |r_BF| under random actions is 370 per step, the task reward's 1, and at 90 deg
+# h = -187), so a screen of smaller a, one seed (two runs side by side, 24-35 min), before more exponential seeds.
+run cartpole-continuous-exp-screen 35 sweep specs/cartpole/continuous-exponential.yaml --param delta.a=0.01,0.1 --seeds 0 --jobs 2 --out "$out/cartpole-continuous-screen/exponential"
 run cartpole-continuous-seeds23 105 compare specs/cartpole/continuous-exponential.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
 run cartpole-continuous-seed4 55 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
 # Issue 16: the delta screen on HalfCheetah with TD3 (2 seeds, 60k steps, about 15-25 min per run; one
