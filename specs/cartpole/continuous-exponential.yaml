@@ -10,6 +10,9 @@
 # horizontal within about 34 steps, and the term's mean |r_BF| there (370 for this barrier at weight 1, 4.0 for
 # the quadratic) set the weight to 0.0002 (0.018): a barrier worth 0.0002 of the task reward inside the bound,
 # i.e. vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
+# Measured at a = 1 (results/cartpole-continuous, seeds 0-1, TD3 100k): the exponential policies learn little (eval
+# return 66 and 125 against vanilla's 498) and keep up no start; a screen of a = 0.01 and 0.1 is queued
+# (results/queue.sh, cartpole-continuous-exp-screen) to choose this default.
 env: bfc/CartPoleContinuous-v0
 barriers:
   - name: pole_angle
