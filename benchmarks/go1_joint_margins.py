@@ -17,15 +17,15 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 import torch
-from tensordict import TensorDict
 
 from bfc.compiler.compile import compile_barrier
 from bfc.compiler.lock import read_lock
-from bfc.envs.registry import make_eval_batched_env
+from bfc.envs.registry import batched_env_factory, make_eval_batched_env
 from bfc.evaluate.batched import load_rsl_rl_policy, quiet_into
-from bfc.evaluate.tracking import TrackingProtocol
+from bfc.evaluate.tracking import TrackingProtocol, run_tracking
 from bfc.inject.rsl_rl import RslRlVecEnv
 from bfc.store.rundir import RunDir
 
@@ -40,6 +40,9 @@ Margins = tuple[TrackingProtocol, list[str], torch.Tensor, torch.Tensor]
 def joint_positions(run_dir: Path, seed: int = EVAL_SEED) -> Margins:
     """Roll out a run's tracking protocol; return it, the joint names, positions and energy per step.
 
+    It is :func:`bfc.evaluate.tracking.run_tracking` itself, as ``bfc evaluate`` runs it, with an observer that
+    records where the joints sit in the barrier's bound range on every measured step.
+
     Returns:
         The protocol, the constrained entries' names ``[D]``, each command's measured positions as a
         fraction of the bound range ``[C, T, D]`` and its energy per step ``[C]`` (C commands, T steps).
@@ -48,33 +51,25 @@ def joint_positions(run_dir: Path, seed: int = EVAL_SEED) -> Margins:
     info, resolved = run.read_info(), read_lock(run.lock)
     barrier = compile_barrier(resolved)
     (term,) = barrier.terms  # the Go1 specs have one term over the 12 joints
-    probe = make_eval_batched_env(resolved.env, num_envs=1)
-    protocol = TrackingProtocol(**dict(probe.bfc_tracking_protocol))
-    probe.close()
+    protocol = TrackingProtocol(**batched_env_factory(resolved.env.id).bfc_tracking_protocol)
     n = len(protocol.commands)
     env = make_eval_batched_env(resolved.env, num_envs=n, episode_length_s=protocol.episode_length_s)
     with quiet_into(Path("/dev/null")):
         policy = load_rsl_rl_policy(info, RslRlVecEnv(env, barrier, shaping=bool(info["shaping"])), run.rsl_rl_policy())
-    index = torch.tensor(term.obs_indices)
-    scale = torch.tensor(term.obs_scale or [1.0] * len(index))
-    offset = torch.tensor(term.obs_offset or [0.0] * len(index))
-    lower, upper = torch.tensor(term.lower), torch.tensor(term.upper)
-    settle, window = round(protocol.settle_s / env.dt), round(protocol.duration_s / env.dt)
-    positions, energy = [], torch.zeros(n)
-    with torch.inference_mode():
-        env.fix_commands(torch.tensor(protocol.commands, dtype=torch.float32))
-        obs = env.reset(seed=seed)
-        for t in range(settle + window):
-            out = env.step(policy(TensorDict({"policy": obs}, batch_size=[n])))
-            if (out.terminated | out.truncated).any():
-                raise SystemExit(f"{run_dir}: an env ended during the protocol; its positions would mix episodes")
-            if t >= settle:
-                q = out.obs[:, index] / scale + offset
-                positions.append((q - lower) / (upper - lower))
-                energy += out.log["energy_abs"]
-            obs = out.obs
-    env.close()
-    return protocol, list(term.entry_names), torch.stack(positions, dim=1), energy / window
+    positions: list[torch.Tensor] = []
+
+    def record(measuring: torch.Tensor, out: Any) -> None:
+        if measuring.all():
+            positions.append(barrier.range_fraction(out.final_obs)[term.name])
+
+    try:
+        rows = run_tracking(env, barrier, policy, protocol, seed, observe=record)
+    finally:
+        env.close()
+    if any(row["fell"] for row in rows):  # a fallen env would leave steps out of one command and not the others
+        raise SystemExit(f"{run_dir}: an env fell during the protocol; its positions would not cover the window")
+    energy = torch.tensor([row["energy_abs_per_step"] for row in rows])
+    return protocol, list(term.entry_names), torch.stack(positions, dim=1), energy
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -441,6 +441,29 @@ class Barrier:
             self._raise_nan(obs, prev_obs)
         return BarrierOutput(reward=total, terms=terms, h=hs, gamma_h=gamma_hs, hdot=hdots, rate=rates)
 
+    def range_fraction(self, obs: Array) -> dict[str, Array]:
+        """Where each term's constrained entries sit in their bound range: 0 at the lower bound, 1 at the upper.
+
+        Below 0 or above 1 is outside the bounds. Physical units (the observation's scale and offset undone),
+        as :meth:`excess` measures.
+
+        Args:
+            obs: Observations. Shape: ``[N, obs_dim]``.
+
+        Returns:
+            Per term name, ``(s - lower) / (upper - lower)``. Shape: ``[N, D_k]`` (``D_k`` entries of term ``k``).
+
+        Raises:
+            ObservationWidthError: ``obs`` is narrower than :attr:`max_index` + 1.
+        """
+        xp = array_namespace(obs)
+        self._check_width(obs)
+        obs = _real(xp, obs)
+        return {
+            term.name: (self._physical(obs, c) - c.lower) / (c.upper - c.lower)
+            for term, c in zip(self.terms, self._constants(obs), strict=True)
+        }
+
     def excess(self, obs: Array) -> Array:
         """How far the constrained entries are outside their bounds, the largest over entries and terms.
 

@@ -11,7 +11,13 @@ from bfc.envs.batched import BatchedEnv
 from bfc.errors import BfcSpecError
 from bfc.spec.models import EnvSpec
 
-__all__ = ["batched_env_ids", "make_batched_env", "make_eval_batched_env", "register_batched_env"]
+__all__ = [
+    "batched_env_factory",
+    "batched_env_ids",
+    "make_batched_env",
+    "make_eval_batched_env",
+    "register_batched_env",
+]
 
 BatchedFactory = Callable[..., BatchedEnv]
 _BATCHED: dict[str, str] = {}
@@ -38,6 +44,17 @@ def batched_env_ids() -> list[str]:
     return sorted(_BATCHED)
 
 
+def batched_env_factory(env_id: str) -> BatchedFactory:
+    """The registered class (factory) of a batched env id, without building an env.
+
+    E.g. to read its class-level ``bfc_tracking_protocol``.
+
+    Raises:
+        KeyError: ``env_id`` is not a registered batched env.
+    """
+    return resolve_entry_point(_BATCHED[env_id])
+
+
 def resolve_entry_point(entry_point: str) -> BatchedFactory:
     """Import ``'module:Class'``."""
     import importlib
@@ -60,7 +77,7 @@ def make_batched_env(env_spec: EnvSpec, num_envs: int | None = None, device: str
             field="env.id",
             fix=f"did you mean {', '.join(close)}?" if close else "use one of those ids",
         )
-    factory = resolve_entry_point(_BATCHED[env_spec.id])
+    factory = batched_env_factory(env_spec.id)
     kwargs = {**env_spec.kwargs, **overrides}
     if env_spec.backend is not None:
         params = inspect.signature(factory).parameters.values()
@@ -91,7 +108,7 @@ def make_eval_batched_env(env_spec: EnvSpec, num_envs: int, **overrides: Any) ->
     """
     ids = batched_env_ids()
     if env_spec.id in ids:
-        factory = resolve_entry_point(_BATCHED[env_spec.id])
+        factory = batched_env_factory(env_spec.id)
         if "eval_mode" in inspect.signature(factory).parameters:
             overrides = {"eval_mode": True, **overrides}
     return make_batched_env(env_spec, num_envs=num_envs, **overrides)

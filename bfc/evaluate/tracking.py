@@ -90,13 +90,24 @@ class TrackingProtocol:
 
 
 def run_tracking(
-    env: Any,  # a Go1Env-like batched env with fix_commands() and base_lin_vel(), len(protocol.commands) envs
-    barrier: Any,  # bfc.barrier.compiled.Barrier over the env's observation
+    env: Any,
+    barrier: Any,
     policy: Callable[[Any], torch.Tensor],
     protocol: TrackingProtocol,
     seed: int = 0,
+    observe: Callable[[torch.Tensor, Any], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Run the protocol: env ``k`` holds ``protocol.commands[k]``.
+
+    Args:
+        env: A Go1Env-like batched env with ``fix_commands()`` and ``base_lin_vel()``, one env per command.
+        barrier: The run's :class:`bfc.barrier.compiled.Barrier` over the env's observation (bound violations).
+        policy: The policy: a TensorDict with the ``policy`` observation group ``[N, obs_dim]`` -> actions.
+        protocol: The commands and windows.
+        seed: The reset seed.
+        observe: Called after every step with the measured envs ``[N]`` (bool: alive, not just reset, past
+            the settling window) and the step's output (``final_obs``: the state the step reached), e.g. to
+            record more of the measured window than the rows hold.
 
     Returns:
         One row per command (see the module docstring for the keys), plus ``command``.
@@ -143,6 +154,8 @@ def run_tracking(
             sums["violating"] += m * (barrier.excess(out.final_obs) > 0).float()
             action_max = torch.where(measuring, torch.maximum(action_max, actions.abs().amax(dim=1)), action_max)
             steps += m
+            if observe is not None:
+                observe(measuring, out)
             alive &= ~done
             prev_actions = actions
             obs = out.obs

@@ -159,6 +159,18 @@ def test_scaled_observations_are_unscaled_before_the_kernel():
     np.testing.assert_allclose(observed.reward, physical.reward, rtol=1e-12)
 
 
+def test_range_fraction_places_physical_states_in_the_bound_range():
+    scaled = BarrierTerm(name="q", kernel_name="quadratic", params={"a": 1.0}, entry_names=("q0", "q1"),
+                         obs_indices=(0, 2), lower=(-1.0, 0.0), upper=(1.0, 2.0), obs_offset=(0.3, 0.0),
+                         obs_scale=(2.0, 1.0), hdot="difference")  # fmt: skip
+    q = np.array([[-1.0, 2.0], [0.0, 1.0], [2.0, -1.0]])  # lower / upper, middles, outside on both sides
+    obs = np.stack([2.0 * (q[:, 0] - 0.3), np.zeros(3), q[:, 1]], axis=1)  # the env observes 2 (q0 - 0.3)
+    fraction = Barrier(terms=(scaled,), dt=0.02).range_fraction(obs)["q"]
+    np.testing.assert_allclose(fraction, [[0.0, 1.0], [0.5, 0.5], [1.5, -0.5]], atol=1e-12)
+    as_torch = Barrier(terms=(scaled,), dt=0.02).range_fraction(torch.from_numpy(obs))["q"]
+    assert isinstance(as_torch, torch.Tensor) and torch.allclose(as_torch, torch.from_numpy(fraction))
+
+
 def test_term_validation():
     with pytest.raises(ValueError, match="analytic hdot needs velocity_indices"):
         BarrierTerm(

@@ -108,6 +108,16 @@ def test_tracking_rows_measure_after_settling_and_stop_at_a_fall():
     assert fall["tracking_error_vx"] == pytest.approx(0.2)
 
 
+def test_the_observer_sees_exactly_the_measured_steps():
+    protocol = TrackingProtocol(commands=((0.5, 0.0, 0.0), (0.5, 0.0, 0.0)), settle_s=0.1, duration_s=0.2)
+    seen = []
+    walk, fall = run_tracking(_ScriptedEnv(fall_at=9), _NoBarrier(), _policy, protocol,
+                              observe=lambda measuring, out: seen.append(measuring.clone()))  # fmt: skip
+    measured = torch.stack(seen)  # [steps, N]
+    assert measured.shape == (15, 2)  # every step of the settling and measuring windows
+    assert measured.sum(dim=0).tolist() == [walk["steps"], fall["steps"]]  # the rows' steps, no more, no fewer
+
+
 class _TiltingEnv(_ScriptedEnv):
     """Env 0 holds roll 0.2 and pitch 0 exactly; env 1 leans 0.1 rad too far in pitch."""
 
