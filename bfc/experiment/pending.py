@@ -1,9 +1,10 @@
 """The runs a ``bfc compare`` or ``bfc sweep`` command would still train (their ``--pending`` option).
 
 A run is done when its run.json says ``finished`` (checked against its final policy, see
-:meth:`bfc.store.rundir.RunDir.read_info`) with at least the requested steps: the rule ``bfc train --resume``
-uses to return at once. So an empty answer means that rerunning the command only rewrites its report, which is
-what ``results/queue.sh`` asks before it lets a deadline skip an item. Nothing is written.
+:meth:`bfc.store.rundir.RunDir.read_info`) with at least the requested steps: :meth:`bfc.store.rundir.RunDir.is_done`,
+the rule ``bfc train --resume`` uses to return at once. So an empty answer means that rerunning the command only
+rewrites its report, which is what ``results/queue.sh`` asks before it lets a deadline skip an item. Nothing is
+written.
 """
 
 from __future__ import annotations
@@ -31,10 +32,9 @@ def run_left(run_dir: Path, timesteps: int) -> str | None:
         info = RunDir(run_dir).read_info()
     except BfcError:
         return "missing"
-    done = info.get("timesteps_done") or 0
-    if info.get("status") == "finished" and done >= timesteps:
+    if RunDir.is_done(info, timesteps):
         return None
-    return f"{info.get('status') or 'no status'}, {done} of {timesteps} steps"
+    return f"{info.get('status') or 'no status'}, {info.get('timesteps_done') or 0} of {timesteps} steps"
 
 
 def pending_lines(runs: Mapping[str, Path], timesteps: int) -> list[str]:

@@ -200,6 +200,15 @@ class RunDir:
             info = info | {"status": status, "status_recorded": info.get("status"), "status_note": note}
         return info
 
+    @staticmethod
+    def is_done(info: dict[str, Any], timesteps: int) -> bool:
+        """Whether a run whose :meth:`read_info` is ``info`` has nothing left to train for ``timesteps`` steps.
+
+        Finished (its final policy present, as :meth:`read_info` checks) with at least ``timesteps`` steps: the
+        rule by which ``bfc train --resume`` returns at once and ``--pending`` leaves a run out.
+        """
+        return info.get("status") == "finished" and (info.get("timesteps_done") or 0) >= timesteps
+
     def effective_status(self, info: dict[str, Any]) -> str | None:
         """run.json's ``status``, except ``interrupted`` for a ``finished`` run whose final policy file is missing.
 

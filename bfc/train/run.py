@@ -165,7 +165,7 @@ def _already_done(run: RunDir, world: World, compiled: CompiledSpec, seed: int, 
             file=run.root,
             fix="resume with the same spec, variant and seed, or start a new run",
         )
-    return info.get("status") == "finished" and info.get("timesteps_done", 0) >= timesteps
+    return RunDir.is_done(info, timesteps)
 
 
 def _same_training(run: RunDir, info: dict, compiled: CompiledSpec) -> bool:
