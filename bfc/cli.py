@@ -332,6 +332,15 @@ def compare_command(
     variants: Annotated[
         str, typer.Option("--variants", help="Comma list of vanilla, quadratic (quad), exponential (exp), spec.")
     ] = "vanilla,quadratic,exponential",
+    arm: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--arm",
+            help="KERNEL=SPEC: train that kernel's variant from SPEC as written, at its own delta (a kernel "
+            "variant of the compared spec keeps its delta.a); SPEC must differ from it only in the barriers' "
+            "delta, gamma, weight and hdot. Repeatable.",
+        ),
+    ] = None,
     timesteps: Annotated[int | None, typer.Option("--timesteps", min=1, help="Budget per run.")] = None,
     jobs: _JobsOption = None,
     out: Annotated[Path | None, typer.Option("--out", help="Output directory (default: runs/compare-<spec>).")] = None,
@@ -343,20 +352,23 @@ def compare_command(
     pending: _PendingOption = False,
 ) -> None:
     """Train vanilla and shaped variants of SPEC over seeds, then write report.md and plots."""
+    from bfc.experiment.arms import parse_arms
     from bfc.experiment.compare import compare, parse_seeds
 
     out = out or Path("runs") / f"compare-{spec.stem}"
     variant_names = [v.strip() for v in variants.split(",") if v.strip()]
+    arms = parse_arms(arm or [])
     if pending:
         from bfc.experiment.pending import compare_pending
 
-        _echo_lines(compare_pending(spec, out, parse_seeds(seeds), variant_names, timesteps))
+        _echo_lines(compare_pending(spec, out, parse_seeds(seeds), variant_names, timesteps, arms))
         return
     results = compare(
         spec,
         out,
         seeds=parse_seeds(seeds),
         variants=variant_names,
+        arms=arms,
         timesteps=timesteps,
         jobs=jobs,
         retries=retries,

@@ -15,12 +15,13 @@ reported instead of silently dropped.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from bfc.errors import BfcError
+from bfc.experiment.arms import check_arms
 from bfc.experiment.executor import make_executor
 from bfc.experiment.jobs import Job, train_command
 from bfc.spec.load import load_spec
@@ -60,6 +61,8 @@ class RunRequest:
     variant: str
     seed: int
     out: Path
+    spec: Path | None = None
+    """The spec this run trains from, when not the compared one (an ``--arm``, :mod:`bfc.experiment.arms`)."""
 
     @property
     def key(self) -> str:
@@ -67,17 +70,23 @@ class RunRequest:
         return f"{self.variant}/seed_{self.seed}"
 
     def command(self, spec: Path, timesteps: int | None) -> list[str]:
-        """The ``bfc train`` command line of this run."""
-        return train_command(spec, self.out, self.seed, timesteps, variant=self.variant)
+        """The ``bfc train`` command line of this run (``spec``: the compared one)."""
+        return train_command(self.spec or spec, self.out, self.seed, timesteps, variant=self.variant)
 
 
-def plan_runs(out: Path, variants: list[str], seeds: list[int]) -> list[RunRequest]:
-    """Every (variant, seed) pair, seeds interleaved so partial results cover every variant."""
+def plan_runs(
+    out: Path, variants: list[str], seeds: list[int], arms: Mapping[str, Path] | None = None
+) -> list[RunRequest]:
+    """Every (variant, seed) pair, seeds interleaved so partial results cover every variant.
+
+    ``arms``: the variants trained from their own spec (checked by :func:`bfc.experiment.arms.check_arms`).
+    """
     names = [ALIASES.get(v, v) for v in variants]
     unknown = [v for v in names if v not in VARIANTS]
     if unknown:
         raise BfcError(f"unknown variants {unknown}", field="--variants", fix=f"use some of {', '.join(VARIANTS)}")
-    return [RunRequest(v, s, out / v / f"seed_{s}") for s in seeds for v in names]
+    arms = arms or {}
+    return [RunRequest(v, s, out / v / f"seed_{s}", arms.get(v)) for s in seeds for v in names]
 
 
 def compare(
@@ -90,6 +99,7 @@ def compare(
     retries: int = 1,
     report: bool = True,
     *,
+    arms: Mapping[str, Path] | None = None,
     backend: str = "local",
     address: str | None = None,
     cpus_per_run: float | None = None,
@@ -107,6 +117,8 @@ def compare(
         jobs: Local backend: runs trained at the same time (default 1).
         retries: Retries of a run whose training exits non-zero (it resumes from its checkpoint).
         report: Write report.md and the plots when the runs end.
+        arms: Variants trained from their own spec, as written (``{"quadratic": Path("q.yaml")}``): each
+            kernel at its own delta (:mod:`bfc.experiment.arms`).
         backend: ``local`` (subprocesses here) or ``ray`` (Ray tasks, :class:`bfc.experiment.ray_executor.RayExecutor`).
         address: Ray cluster address (default: a local Ray instance).
         cpus_per_run: Ray: CPUs per run (default 1).
@@ -117,22 +129,24 @@ def compare(
         Exit code of every run, by ``<variant>/seed_<k>`` (also written to compare.json's ``results``).
 
     Raises:
-        BfcError: Bad spec, seeds, variants or backend options, or no Ray cluster at ``address`` (before any
-            run starts).
+        BfcError: Bad spec, seeds, variants, arms or backend options, or no Ray cluster at ``address`` (before
+            any run starts).
     """
     spec = Path(spec).resolve()
-    load_spec(spec)  # fail fast on a bad spec, before any process starts
+    base = load_spec(spec)  # fail fast on a bad spec, before any process starts
+    arm_specs = check_arms(base, arms or {}, variants)
     executor = make_executor(backend, jobs=jobs, address=address, cpus_per_run=cpus_per_run,
                              gpus_per_run=gpus_per_run)  # fmt: skip
     out = Path(out)
     # Absolute run directories in the commands: a Ray worker does not run in this process's cwd.
-    runs = plan_runs(out.resolve(), variants, seeds)
-    shown = os.path.relpath(spec) if not os.path.relpath(spec).startswith("..") else str(spec)
+    runs = plan_runs(out.resolve(), variants, seeds, arm_specs)
     request: dict[str, Any] = {
-        "spec": shown, "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
+        "spec": _shown(spec), "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
         "seeds": seeds, "timesteps": timesteps, "jobs": executor.describe().get("jobs"), "retries": retries,
         "backend": executor.backend, "executor": executor.describe(), "results": {},
     }  # fmt: skip
+    if arm_specs:  # absent otherwise, so a compare.json of the compared spec alone reads as before
+        request["arms"] = {k: _shown(v) for k, v in arm_specs.items()}
     by_key = {r.key: r for r in runs}
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written
         out.mkdir(parents=True, exist_ok=True)
@@ -155,3 +169,9 @@ def compare(
 
         write_report(out)
     return results
+
+
+def _shown(path: Path) -> str:
+    """A path as compare.json records it: relative to the working directory when it lies below it."""
+    relative = os.path.relpath(path)
+    return relative if not relative.startswith("..") else str(path)

@@ -70,6 +70,8 @@ def compare_command_line(compare: dict[str, Any], out_dir: Path) -> str:
     spec = display_path(compare["spec"]) if compare.get("spec") else str(compare.get("spec"))
     cmd = ["bfc", "compare", spec, "--seeds", format_seeds([int(s) for s in compare["seeds"]])]
     cmd += ["--variants", ",".join(compare["variants"])]
+    for kernel, arm in (compare.get("arms") or {}).items():
+        cmd += ["--arm", f"{kernel}={display_path(arm)}"]
     cmd += ["--timesteps", str(compare["timesteps"])] if compare.get("timesteps") else []
     if compare.get("backend", "local") == "ray":
         ray = compare.get("executor") or {}

@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from bfc.errors import BfcError
+from bfc.experiment.arms import check_arms
 from bfc.experiment.compare import plan_runs
 from bfc.experiment.sweep_grid import grid_points, param_items, point_name
 from bfc.spec.load import load_spec
@@ -54,14 +55,20 @@ def _budget(spec: str | Path, timesteps: int | None) -> int:
 
 
 def compare_pending(
-    spec: str | Path, out: str | Path, seeds: Sequence[int], variants: Sequence[str], timesteps: int | None = None
+    spec: str | Path,
+    out: str | Path,
+    seeds: Sequence[int],
+    variants: Sequence[str],
+    timesteps: int | None = None,
+    arms: Mapping[str, Path] | None = None,
 ) -> list[str]:
     """The runs :func:`bfc.experiment.compare.compare` with these arguments would still train.
 
     Raises:
-        BfcError: Bad spec, trainer section or variants (as the command itself would).
+        BfcError: Bad spec, trainer section, variants or arms (as the command itself would).
     """
     budget = _budget(spec, timesteps)
+    check_arms(load_spec(spec), arms or {}, variants)  # an arm's spec trains with the compared spec's budget
     runs = plan_runs(Path(out), list(variants), list(seeds))
     return pending_lines({r.key: r.out for r in runs}, budget)
 

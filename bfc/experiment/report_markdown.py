@@ -7,7 +7,7 @@ import shlex
 from pathlib import Path
 from typing import Any
 
-from bfc.experiment.labels import format_seeds, second_plot_name
+from bfc.experiment.labels import display_path, format_seeds, second_plot_name
 from bfc.experiment.statistics import BOOT_SEED, N_BINS, N_BOOT, as_float, finite_values
 
 __all__ = ["render_report_markdown"]
@@ -299,12 +299,19 @@ def _plots_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _arms_note(compare: dict[str, Any]) -> str:
+    """``; the quadratic arm from `q.yaml`, as written`` per ``--arm`` (each kernel at its own delta)."""
+    arms = compare.get("arms") or {}
+    return "".join(f"; the {kernel} arm from `{display_path(arm)}`, as written" for kernel, arm in arms.items())
+
+
 def render_report_markdown(s: dict[str, Any]) -> str:
     """The text of ``report.md`` from :func:`build_summary`'s result."""
     spec = s["spec"] or "?"
     lines = [f"# bfc comparison: {s['env_id'] or 'unknown env'}, spec `{Path(spec).name}`", "",
              "Produced by:", "", "```sh", s["command"], f"bfc report {shlex.quote(s['dir'])}", "```", "",
-             f"- Spec: `{spec}`", f"- Algorithm: {s['algo'] or '?'}",
+             f"- Spec: `{spec}`" + _arms_note(s["compare"]),
+             f"- Algorithm: {s['algo'] or '?'}",
              f"- Budget: {s['budget']:,} env steps per run"
              + ("" if s["compare"].get("timesteps") else " (the spec's; no --timesteps)"),
              f"- Seeds: {format_seeds(s['seeds'])} ({len(s['seeds'])} per variant)",
