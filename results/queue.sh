@@ -92,16 +92,17 @@ run go1-angle-seed0 95 compare specs/go1/angle-exp.yaml --seeds 0 --variants van
 run go1-jump-seed0 120 compare specs/go1/jump-exp.yaml --seeds 0 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 run go1-angle-seed1 95 compare specs/go1/angle-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
 run go1-jump-seed1 120 compare specs/go1/jump-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
-# Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps, 34-35 min per run two at a time, so 105 min
-# for the 6 runs of two seeds; the compare runs seed by seed, so the later items only add seeds). The vanilla runs
-# of results/cartpole-continuous-phi40 are not reused: they were trained with phi = 40 deg (see its README).
-run cartpole-continuous-seeds01 105 compare specs/cartpole/continuous-exponential.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
-# The exponential barrier at a = 1 (b = 5, weight 1) learned little on seeds 0-1 (eval return 66 and 125
-# against vanilla's 498; its mean |r_BF| under random actions is 370 per step, the task reward's 1, and at 90 deg
-# h = -187), so a screen of smaller a, one seed (two runs side by side, 24-35 min), before more exponential seeds.
+# Issue 16: continuous CartPole as the paper ran it (TD3, 100k steps; 24-48 min per run two at a time, as fast as
+# the machine is that day). The compare runs seed by seed, so the second item only adds seeds. The exponential
+# barrier's a was chosen by the one-seed screen below: at a = 1 the policies learned little
+# (results/cartpole-continuous-a1, the first comparison, seeds 0-1: eval return 66 and 125 against vanilla's 498),
+# a = 0.1 no better, a = 0.01 return 419. The quadratic arm keeps a = 1 through its own spec (--arm), so its seeds
+# 0-1 of the first comparison, copied here, are reused; so is the screen's a = 0.01 seed 0, the exponential arm's
+# seed 0. The vanilla runs are trained again: their lock records the spec's barrier, whose a changed. The vanilla
+# runs of results/cartpole-continuous-phi40 are not reused: they were trained with phi = 40 deg (see its README).
 run cartpole-continuous-exp-screen 35 sweep specs/cartpole/continuous-exponential.yaml --param delta.a=0.01,0.1 --seeds 0 --jobs 2 --out "$out/cartpole-continuous-screen/exponential"
-run cartpole-continuous-seeds23 105 compare specs/cartpole/continuous-exponential.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
-run cartpole-continuous-seed4 55 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/cartpole-continuous"
+run cartpole-continuous-seeds012 120 compare specs/cartpole/continuous-exponential.yaml --seeds 0-2 --variants vanilla,quadratic,exponential --arm quadratic=specs/cartpole/continuous-quadratic.yaml --jobs 2 --out "$out/cartpole-continuous"
+run cartpole-continuous-seeds34 120 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --arm quadratic=specs/cartpole/continuous-quadratic.yaml --jobs 2 --out "$out/cartpole-continuous"
 # Issue 16: the delta screen on HalfCheetah with TD3 (2 seeds, 60k steps, about 15-25 min per run; one
 # exponential a per item, so that an item fits what is left of a session).
 run halfcheetah-screen-vanilla 25 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/vanilla"

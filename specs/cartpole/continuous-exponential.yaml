@@ -10,9 +10,13 @@
 # horizontal within about 34 steps, and the term's mean |r_BF| there (370 for this barrier at weight 1, 4.0 for
 # the quadratic) set the weight to 0.0002 (0.018): a barrier worth 0.0002 of the task reward inside the bound,
 # i.e. vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
-# Measured at a = 1 (results/cartpole-continuous, seeds 0-1, TD3 100k): the exponential policies learn little (eval
-# return 66 and 125 against vanilla's 498) and keep up no start; a screen of a = 0.01 and 0.1 is queued
-# (results/queue.sh, cartpole-continuous-exp-screen) to choose this default.
+# a = 0.01, chosen by measurement (TD3 100k): at a = 1 (results/cartpole-continuous-a1, seeds 0-1) the policies
+# learn little (eval return 66 and 125 against vanilla's 498) and keep up no start of the protocol; the one-seed
+# screen results/cartpole-continuous-screen/exponential gives a = 0.1 eval return 92 and no start kept up, and
+# a = 0.01 return 419, 9 of 17 starts kept up (vanilla: 498, 13 of 17). The smaller a, the closer to vanilla:
+# falling past horizontal costs sum dh/dt = (h_T - h_0) / dt = -187 a / 0.02 s per episode, 9,350 at a = 1
+# against an episode's task reward of at most 500. The quadratic barrier keeps a = 1 (its own spec,
+# continuous-quadratic.yaml; `bfc compare ... --arm quadratic=specs/cartpole/continuous-quadratic.yaml`).
 env: bfc/CartPoleContinuous-v0
 barriers:
   - name: pole_angle
@@ -20,7 +24,7 @@ barriers:
     indices: [2]
     velocity_indices: [3]
     bounds: [[-0.524, 0.524]]
-    delta: {a: 1.0, b: 5.0}
+    delta: {a: 0.01, b: 5.0}
     gamma: 1.0
     weight: 1.0
     hdot: difference

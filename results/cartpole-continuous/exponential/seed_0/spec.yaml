@@ -1,4 +1,4 @@
-# variant 'exponential' of continuous-exponential.yaml
+# sweep point delta.a=0.01 of continuous-exponential.yaml
 env: bfc/CartPoleContinuous-v0
 barriers:
 - name: pole_angle
@@ -11,7 +11,7 @@ barriers:
   - - -0.524
     - 0.524
   delta:
-    a: 1.0
+    a: 0.01
     b: 5.0
   gamma: 1.0
   weight: 1.0
