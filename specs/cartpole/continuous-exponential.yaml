@@ -7,8 +7,8 @@
 # stabilise.recovered). Training starts beyond 30 deg so begin outside the bound, and the barrier pushes back.
 # weight 1, the paper's r' = r + dh/dt + gamma h (its CartPole closed form r' = 1 + a((phi^2 - theta^2) - 2 theta
 # omega) has no weight), not weight: auto: auto's probe drives CartPole with random actions, the pole falls past
-# horizontal within about 34 steps, and the term's mean |r_BF| there (370 for this barrier at weight 1, 4.0 for
-# the quadratic) set the weight to 0.0002 (0.018): a barrier worth 0.0002 of the task reward inside the bound,
+# horizontal within about 34 steps, and the term's mean |r_BF| there (370 for this barrier at a = 1 and weight 1,
+# 4.0 for the quadratic) set the weight to 0.0002 (0.018): a barrier worth 0.0002 of the task reward inside the bound,
 # i.e. vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
 # a = 0.01, chosen by measurement (TD3 100k): at a = 1 (results/cartpole-continuous-a1, seeds 0-1) the policies
 # learn little (eval return 66 and 125 against vanilla's 498) and keep up no start of the protocol; the one-seed

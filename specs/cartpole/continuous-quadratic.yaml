@@ -8,7 +8,7 @@
 # weight 1, the paper's r' = r + dh/dt + gamma h (its CartPole closed form r' = 1 + a((phi^2 - theta^2) - 2 theta
 # omega) has no weight), not weight: auto: auto's probe drives CartPole with random actions, the pole falls past
 # horizontal within about 34 steps, and the term's mean |r_BF| there (4.0 for this barrier at weight 1, 370 for
-# the exponential) set the weight to 0.018 (0.0002): inside the bound the barrier was then worth at most 0.005 of
+# the exponential at a = 1) set the weight to 0.018 (0.0002): inside the bound the barrier was then worth at most 0.005 of
 # the task reward (0.018 phi^2), close to vanilla. hdot: difference is the unbiased dh/dt (sums to h_T - h_0 over an episode).
 env: bfc/CartPoleContinuous-v0
 barriers:
