@@ -73,13 +73,16 @@ def test_an_arm_whose_variant_is_not_compared_is_refused() -> None:
         check_arms(load_spec(EXPONENTIAL), {"quadratic": QUADRATIC}, ["vanilla", "exponential"])
 
 
-def test_an_arm_that_matches_the_kernel_variant_trains_like_it() -> None:
-    """A quadratic variant of the exponential spec (delta.a kept) and the quadratic spec, both at a = 1, train the
-    same: so runs of the former resume as the quadratic arm, and a changed exponential a does not retrain them."""
-    swapped = make_variant(load_spec(EXPONENTIAL), "quadratic").loaded
+def test_an_arm_that_matches_the_kernel_variant_trains_like_it(tmp_path: Path) -> None:
+    """The quadratic variant of the exponential spec at a = 1 (results/cartpole-continuous-a1: delta.a kept) and
+    the quadratic spec train the same: so those runs resume as the quadratic arm of the comparison at a = 0.01."""
+    at_a1 = _edited(tmp_path, EXPONENTIAL, lambda raw: raw["barriers"][0]["delta"].update(a=1.0))
+    swapped = make_variant(load_spec(at_a1), "quadratic").loaded
     own = make_variant(load_spec(QUADRATIC), "quadratic").loaded
     assert swapped.spec.barriers[0].delta == own.spec.barriers[0].delta  # the premise: both at a = 1
     assert resolve_spec(swapped).trains_like(resolve_spec(own))
+    today = make_variant(load_spec(EXPONENTIAL), "quadratic").loaded  # a = 0.01 now: another training
+    assert not resolve_spec(today).trains_like(resolve_spec(own))
 
 
 class _RecordingExecutor(Executor):
