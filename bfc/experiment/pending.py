@@ -16,7 +16,7 @@ from bfc.errors import BfcError
 from bfc.experiment.arms import check_arms
 from bfc.experiment.compare import plan_runs
 from bfc.experiment.sweep_grid import grid_points, param_items, point_name
-from bfc.spec.load import load_spec
+from bfc.spec.load import LoadedSpec, load_spec
 from bfc.store.rundir import RunDir
 from bfc.train.config_check import parse_trainer
 
@@ -48,9 +48,8 @@ def pending_lines(runs: Mapping[str, Path], timesteps: int) -> list[str]:
     return lines
 
 
-def _budget(spec: str | Path, timesteps: int | None) -> int:
+def _budget(loaded: LoadedSpec, timesteps: int | None) -> int:
     """The steps every run is asked for: ``timesteps``, else the spec's ``trainer.timesteps``."""
-    loaded = load_spec(spec)
     return timesteps or parse_trainer(loaded.spec.trainer, str(loaded.path)).timesteps
 
 
@@ -67,8 +66,9 @@ def compare_pending(
     Raises:
         BfcError: Bad spec, trainer section, variants or arms (as the command itself would).
     """
-    budget = _budget(spec, timesteps)
-    check_arms(load_spec(spec), arms or {}, variants)  # an arm's spec trains with the compared spec's budget
+    loaded = load_spec(spec)
+    budget = _budget(loaded, timesteps)
+    check_arms(loaded, arms or {}, variants)  # an arm's spec trains with the compared spec's budget
     runs = plan_runs(Path(out), list(variants), list(seeds))
     return pending_lines({r.key: r.out for r in runs}, budget)
 
@@ -83,7 +83,7 @@ def sweep_pending(
     Raises:
         BfcError: Bad spec, trainer section or ``--param`` (as the command itself would).
     """
-    budget = _budget(spec, timesteps)
+    budget = _budget(load_spec(spec), timesteps)
     names = [point_name(point) for point in grid_points(param_items(params))]
     points = Path(out) / "points"
     runs = {f"{name}/seed_{s}": points / name / f"seed_{s}" for s in seeds for name in names}  # sweep's order
