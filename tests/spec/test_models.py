@@ -23,7 +23,7 @@ from bfc.spec import (
 )
 
 REPO = Path(__file__).resolve().parents[2]
-BUNDLED = sorted((REPO / "specs").glob("*/*.yaml"))
+BUNDLED = sorted((REPO / "specs").rglob("*.yaml"))  # specs/walkers/ppo/ too
 
 BARRIER: dict[str, Any] = {
     "name": "pole_angle",
@@ -82,7 +82,7 @@ def test_bundled_specs_exist() -> None:
     assert len(BUNDLED) >= 12
 
 
-@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: f"{p.parent.name}/{p.name}")
+@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: p.relative_to(REPO / "specs").as_posix())
 def test_bundled_spec_parses(path: Path) -> None:
     loaded = load_spec(path)
     spec = loaded.spec

@@ -12,7 +12,7 @@ import yaml
 from bfc.spec import spec_json_schema
 
 REPO = Path(__file__).resolve().parents[2]
-BUNDLED = sorted((REPO / "specs").glob("*/*.yaml"))
+BUNDLED = sorted((REPO / "specs").rglob("*.yaml"))  # specs/walkers/ppo/ too
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +90,7 @@ def test_schema_accepts_the_env_string_shorthand(schema: dict[str, Any]) -> None
     jsonschema.validate(spec, schema)
 
 
-@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: f"{p.parent.name}/{p.name}")
+@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: p.relative_to(REPO / "specs").as_posix())
 def test_bundled_spec_validates_against_schema(schema: dict[str, Any], path: Path) -> None:
     jsonschema = pytest.importorskip("jsonschema")
     validator = jsonschema.validators.validator_for(schema)(schema)
