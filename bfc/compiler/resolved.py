@@ -129,7 +129,8 @@ class ResolvedSpec(_Model):
         """True when ``other`` trains exactly what this spec trains: equal resolved content, spec text aside.
 
         A comment or layout edit of the spec file changes ``spec_sha256`` and so :meth:`content_hash`, but not
-        one bound, weight, env setting or trainer field; ``bfc train --resume`` accepts such an edit. Provenance
+        one bound, weight, env setting or trainer field; ``bfc train --resume`` accepts such an edit, and one of
+        ``trainer.timesteps`` alone (the budget, as ``--timesteps`` changes it). Provenance
         sources (``lower_from`` / ``upper_from``) are compared only when both sides record them (older locks lack
         them, see :meth:`accepted_hashes`).
         """
@@ -149,8 +150,16 @@ def _sha256(payload: dict[str, Any]) -> str:
 
 
 def _training_payload(resolved: ResolvedSpec) -> dict[str, Any]:
-    """The resolved content that decides what is trained: no bfc version, file name or spec-text digest."""
-    return resolved.model_dump(mode="json", exclude={"bfc_version", "spec_file", "spec_sha256"})
+    """The resolved content that decides what is trained: no bfc version, file name, spec-text digest or budget.
+
+    ``trainer.timesteps`` is how far to train, not what: ``bfc train --resume --timesteps N`` extends a run, so
+    a spec whose only change is its budget extends it too. (No schedule in bfc depends on the total: learning
+    rates are constants or rsl-rl's KL-adaptive one.)
+    """
+    payload = resolved.model_dump(mode="json", exclude={"bfc_version", "spec_file", "spec_sha256"})
+    if isinstance(payload.get("trainer"), dict):
+        payload["trainer"].pop("timesteps", None)
+    return payload
 
 
 def _provenances(payload: dict[str, Any]) -> list[dict[str, Any]]:

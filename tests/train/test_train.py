@@ -125,16 +125,24 @@ def test_resume_accepts_a_comment_edit_of_the_spec_but_not_a_changed_value(tmp_p
     run = train(spec, out=tmp_path / "run", timesteps=64, resume=True)
     assert run.read_info()["timesteps_done"] == 64
     assert not run.spec.read_text().startswith("# measured")  # the run keeps the spec it was started with
+    spec.write_text(spec.read_text().replace("timesteps: 64", "timesteps: 96"))  # the budget alone, as --timesteps
+    assert "timesteps: 96" in spec.read_text()
+    assert train(spec, out=tmp_path / "run", resume=True).read_info()["timesteps_done"] == 96
+    before = spec.read_text()
+    spec.write_text(before.replace("n_epochs: 1", "n_epochs: 2"))  # any other trainer field is what is trained
+    with pytest.raises(BfcError, match="different spec or seed"):
+        train(spec, out=tmp_path / "run", timesteps=128, resume=True)
+    spec.write_text(before)
     spec.write_text(spec.read_text().replace("gamma: 1.0", "gamma: 0.98"))  # the barrier's gamma
     assert "gamma: 0.98" in spec.read_text()
     with pytest.raises(BfcError, match="different spec or seed"):
-        train(spec, out=tmp_path / "run", timesteps=96, resume=True)
+        train(spec, out=tmp_path / "run", timesteps=128, resume=True)
     lock = json.loads(run.lock.read_text())  # a lock edited to agree with a changed spec is not trusted
     lock["resolved"]["barriers"][0]["gamma"] = 0.5
     run.lock.write_text(json.dumps(lock))
     spec.write_text(spec.read_text().replace("gamma: 0.98", "gamma: 0.5"))
     with pytest.raises(BfcError, match="hash does not match"):
-        train(spec, out=tmp_path / "run", timesteps=96, resume=True)
+        train(spec, out=tmp_path / "run", timesteps=128, resume=True)
 
 
 def test_td3_on_discrete_actions_is_a_clear_error(tmp_path):
