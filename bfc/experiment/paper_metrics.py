@@ -7,7 +7,8 @@ with Generators seeded per statistic (``rng(label)``), as in :mod:`bfc.experimen
 - **Stabilised starts** (CartPole): per variant the fraction of (run, start) pairs stabilised, with the count
   of runs. Energy to stabilise is compared only over the *common* starts: the initial angles that every
   evaluated run of the variant and of the reference stabilised. A run that stabilised nothing leaves no common
-  start, and the table says so instead of averaging the runs that worked. The same over the *recovered*
+  start, and the table says so instead of averaging the runs that worked; beside it, and labelled so, the
+  same comparison over the runs that passed at least one start, with their counts. The same over the *recovered*
   starts (pole still up at the end of the window, stabilised or not): the energy of the whole window, so a
   policy that keeps the pole up without meeting the stabilised tolerances is still compared.
 - **Pooled actuation coefficient** (walkers): ``mean E / mean v^2`` over all of a variant's eval episodes,
@@ -150,6 +151,19 @@ _STABILISE_COMPARISONS = (
 """(pass flags, energy, output keys, bootstrap label) of the two common-start energy comparisons."""
 
 
+def _learned_only(grid: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """``(passed [R, A], energy [R, A])`` restricted to the runs that passed at least one start."""
+    ok, energy = grid
+    if ok is None or energy is None:
+        return ok, energy
+    keep = ok.any(axis=1)
+    return ok[keep], energy[keep]
+
+
+def _drops_a_run(*grids: tuple[np.ndarray | None, np.ndarray | None]) -> bool:
+    return any(ok is not None and ok.size and not ok.any(axis=1).all() for ok, _ in grids)
+
+
 def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: str, rng: Rng) -> dict[str, Any]:
     """Stabilised and recovered fractions, and the energy over common starts, per variant.
 
@@ -166,7 +180,9 @@ def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: st
         ``recovered_fraction`` and ``recovered_angle`` per run (of its recovered flags; None for older evals);
         and against the reference ``common_angles`` with ``relative_energy`` (energy to stabilise over the
         starts every run of both stabilised) and ``common_recovered_angles`` with ``relative_window_energy``
-        (energy over the whole window over the starts every run of both recovered).
+        (energy over the whole window over the starts every run of both recovered); each of the last four
+        also with the suffix ``_learned``: the same over only the runs of both that passed at least one start
+        (the interval's ``n`` and ``reference_n`` count them), None when every run did.
     """
     grids: dict[str, dict[str, Any]] = {}
     for variant, runs in stabilise.items():
@@ -201,6 +217,15 @@ def stabilised_starts(stabilise: dict[str, list[dict[str, list]]], reference: st
             own = (g[flags], g[energy]) if same else (None, None)
             base = (ref[flags], ref[energy]) if same else (None, None)
             entry[common_key], entry[relative_key] = _common_energy(own, base, angles, rng(f"{label}/{variant}"))
+            # A run that passed no start empties the common starts of the whole comparison. The same comparison
+            # over the runs that passed at least one, with their counts, says what the others show; None when
+            # no run of either variant is dropped (it would equal the above).
+            learned = None, None
+            if _drops_a_run(own, base):
+                learned = _common_energy(
+                    _learned_only(own), _learned_only(base), angles, rng(f"{label}_learned/{variant}")
+                )
+            entry[f"{common_key}_learned"], entry[f"{relative_key}_learned"] = learned
         out[variant] = entry
     return out
 

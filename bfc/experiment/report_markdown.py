@@ -170,8 +170,24 @@ def _recovered_lines(s: dict[str, Any]) -> list[str]:
             if v != ref and common:
                 line += (f"; energy over the whole window Σ |F·ẋ'·τ| over the {len(common)} start(s) every run of "
                          f"both recovered, {v} / {ref}: {_fmt_interval(window)}")  # fmt: skip
+        if v != ref:
+            line += _learned_text(st, v, ref, "recovered", "relative_window_energy", "common_recovered_angles")
+            line += _learned_text(st, v, ref, "stabilised", "relative_energy", "common_angles")
         lines.append(line + ".")
     return lines
+
+
+def _learned_text(st: dict[str, Any], v: str, ref: str, flags: str, relative_key: str, common_key: str) -> str:
+    """The ``_learned`` comparison of :func:`bfc.experiment.paper_metrics.stabilised_starts`, where it exists."""
+    interval, common = st.get(f"{relative_key}_learned"), st.get(f"{common_key}_learned")
+    if not interval:
+        return ""
+    runs = f"{v} {interval.get('n')}, {ref} {interval.get('reference_n')}"
+    what = "energy over the whole window" if flags == "recovered" else "energy to stabilise"
+    if not common:
+        return f"; over only the runs that {flags} at least one start ({runs}): no start common to all of them"
+    return (f"; over only the runs that {flags} at least one start ({runs}), {what} over the {len(common)} "
+            f"start(s) every one of them {flags}, {v} / {ref}: {_fmt_interval(interval)}")  # fmt: skip
 
 
 def _matched_section(s: dict[str, Any]) -> list[str]:

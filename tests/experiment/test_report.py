@@ -237,8 +237,15 @@ def test_a_run_that_stabilised_nothing_leaves_no_common_start_and_is_counted(tmp
     quad = summary["paper"]["stabilised_starts"]["quadratic"]
     assert (quad["stabilised"], quad["starts"], quad["runs"], quad["common_angles"]) == (3, 6, 2, [])
     assert summary["table"]["quadratic"]["headline"]["mean"] is None
+    # Labelled beside it: the same over the runs that stabilised something (quadratic seed 0, both vanilla runs).
+    learned = quad["relative_energy_learned"]
+    assert quad["common_angles_learned"] == angles and (learned["n"], learned["reference_n"]) == (1, 2)
+    assert learned["mean"] == pytest.approx(1.0)
+    assert quad["relative_window_energy_learned"] is None  # these evals carry no recovered flags
     md = (out / "report.md").read_text()
     assert "no start stabilised by every run of both" in md and "3/6 = 50% (2)" in md
+    assert ("over only the runs that stabilised at least one start (quadratic 1, vanilla 2), energy to stabilise "
+            "over the 3 start(s) every one of them stabilised, quadratic / vanilla: 1.00 [") in md  # fmt: skip
 
 
 def test_recovered_starts_compare_the_window_energy_where_few_starts_stabilise(tmp_path: Path) -> None:
@@ -267,6 +274,7 @@ def test_recovered_starts_compare_the_window_energy_where_few_starts_stabilise(t
     # Over -0.2 and 0: quadratic's runs spend (5 + 1) / 2 and (7 + 1) / 2, vanilla's (10 + 2) / 2 and (14 + 2) / 2.
     window = quad["relative_window_energy"]
     assert window["mean"] == pytest.approx((3.0 + 4.0) / 2 / ((6.0 + 8.0) / 2))
+    assert quad["relative_window_energy_learned"] is None and quad["relative_energy_learned"] is None  # none dropped
     assert window["ci_low"] <= window["mean"] <= window["ci_high"]
     md = (out / "report.md").read_text()
     assert "- vanilla: per run, the largest start angle up to which every start stabilised: 0°, 0°; recovered" in md
