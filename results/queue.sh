@@ -111,6 +111,17 @@ run halfcheetah-screen-exp-a0.01 50 sweep specs/walkers/halfcheetah-exp.yaml --p
 run halfcheetah-screen-exp-a0.03 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
 run halfcheetah-screen-quad 50 sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
 run halfcheetah-screen-auto 25 sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
+# Issue 16: PPO on the batched HalfCheetah at a budget where vanilla plateaus (10M steps), with the 10M recipe of
+# specs/walkers/ppo-10m (128 envs x 32 steps, 5 epochs of 4 mini-batches). The recipe's probe, vanilla seed 0,
+# ran at 1.4-1.6 s an update as a third process beside two CartPole runs (about 65 min for 10M steps; two at a
+# time alone, about 45-50 min) and plateaued near 5,400 from 5M steps on (results/walkers-ppo-10m/README.md);
+# it is that comparison's vanilla seed 0, copied in. One seed per item: 3 runs, a round of two and one alone
+# (seed 0: the two shaped runs).
+run halfcheetah-ppo10m-seed0 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed1 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed2 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-2 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed3 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed4 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
 # The same screen on Ant, at 150k steps: at 60k vanilla Ant had barely started (return 239 +- 216, 0.48 m/s,
 # results/ant-screen/vanilla), so 60k could not rank delta. TD3 on Ant runs at 40-45 steps/s here, so a point
 # (2 seeds side by side) takes about 65 min; one point per item, so that an item fits what is left of a

@@ -211,8 +211,8 @@ def test_spec_files_compile_with_the_walkers(repo: Path) -> None:
     from bfc.compiler.compile import compile_spec
     from bfc.spec.load import load_spec
 
-    specs = sorted((repo / "specs" / "walkers" / "ppo").glob("*.yaml"))
-    assert specs
+    specs = sorted((repo / "specs" / "walkers").glob("ppo*/*.yaml"))  # ppo/ (1M, the zoo's) and ppo-10m/
+    assert any(p.parent.name == "ppo-10m" for p in specs)
     for path in specs:
         compiled = compile_spec(load_spec(path))
         assert compiled.resolved.env.id.startswith("bfc/") and compiled.resolved.barriers
