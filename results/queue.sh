@@ -6,9 +6,9 @@
 #
 #   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] bash results/queue.sh [SNAPSHOT_DIR]
 #
-# QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min") is when the machine will be gone. An item whose
-# estimate (the minutes after its name, on a quiet 2-core machine, for the whole item) would end after it is
-# skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
+# QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min"; a clock time already past today means tomorrow's)
+# is when the machine will be gone. An item whose estimate (the minutes after its name, on a quiet 2-core
+# machine, for the whole item) would end after it is skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
 # further down still run. So the cores are not spent on runs that a session's end would throw away.
 # An item whose runs have all finished (`bfc compare/sweep ... --pending` prints nothing) is never skipped: it
 # only rewrites its report, and skipping it would skip every later item with its --out.
@@ -40,6 +40,14 @@ if [ -n "${QUEUE_UNTIL:-}" ]; then
   if ! until_epoch=$(date -d "$QUEUE_UNTIL" +%s 2>/dev/null); then
     echo "queue.sh: QUEUE_UNTIL='$QUEUE_UNTIL' is not a time date -d reads; give e.g. QUEUE_UNTIL=04:40 or '+150 min'" >&2
     exit 2
+  fi
+  if [ "$until_epoch" -le "$(date +%s)" ]; then
+    # A clock time already past today ("01:05" given at 22:15) means tomorrow's, as for at(1): a deadline in the
+    # past would skip every unfinished item.
+    if ! until_epoch=$(date -d "tomorrow $QUEUE_UNTIL" +%s 2>/dev/null) || [ "$until_epoch" -le "$(date +%s)" ]; then
+      echo "queue.sh: QUEUE_UNTIL='$QUEUE_UNTIL' is in the past; give a time to come, e.g. QUEUE_UNTIL=04:40 or '+150 min'" >&2
+      exit 2
+    fi
   fi
   echo "== items must end by $(date -d "@$until_epoch" -Is)"
 fi

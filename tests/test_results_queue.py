@@ -5,6 +5,7 @@ variants exist, the seeds parse, and for ``sweep`` every grid point yields a val
 against a stub Python to check what ``QUEUE_UNTIL`` starts and skips.
 """
 
+import datetime
 import math
 import os
 import re
@@ -130,6 +131,20 @@ def test_a_deadline_skips_what_would_not_finish_and_what_builds_on_it(tmp_path: 
 def test_an_unreadable_deadline_is_refused(tmp_path: Path) -> None:
     done = _run_queue(tmp_path, "half past never")
     assert done.returncode == 2 and "QUEUE_UNTIL" in done.stderr and not (tmp_path / "calls").exists()
+
+
+def test_a_clock_time_already_past_means_tomorrow(tmp_path: Path) -> None:
+    # "01:05" given at 22:15 is 01:05 tomorrow, so the deadline is about a day away and every item fits.
+    past = (datetime.datetime.now() - datetime.timedelta(minutes=2)).strftime("%H:%M")
+    done = _run_queue(tmp_path, past)
+    assert done.returncode == 0, done.stderr
+    started = re.findall(r"start ([a-z0-9.-]+) ", done.stdout)
+    assert started == [name for name, _, _ in _items()] and "skip " not in done.stdout
+
+
+def test_a_deadline_in_the_past_is_refused(tmp_path: Path) -> None:
+    done = _run_queue(tmp_path, "2020-01-01 10:00")
+    assert done.returncode == 2 and "in the past" in done.stderr and not (tmp_path / "calls").exists()
 
 
 def test_a_slowdown_scales_every_estimate(tmp_path: Path) -> None:
