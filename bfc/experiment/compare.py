@@ -26,6 +26,7 @@ from bfc.experiment.executor import make_executor
 from bfc.experiment.jobs import Job, train_command
 from bfc.spec.load import load_spec
 from bfc.store.atomic import write_json_atomic
+from bfc.train.config_check import parse_trainer
 from bfc.train.variants import ALIASES, VARIANTS
 
 __all__ = ["RunRequest", "compare", "parse_seeds", "plan_runs"]
@@ -148,10 +149,11 @@ def compare(
     if arm_specs:  # absent otherwise, so a compare.json of the compared spec alone reads as before
         request["arms"] = {k: _shown(v) for k, v in arm_specs.items()}
     by_key = {r.key: r for r in runs}
+    budget = timesteps or parse_trainer(base.spec.trainer, str(spec)).timesteps  # every arm has the same
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written
         out.mkdir(parents=True, exist_ok=True)
         write_json_atomic(out / "compare.json", request)
-        todo = [Job(r.key, r.command(spec, timesteps), r.out) for r in runs]
+        todo = [Job(r.key, r.command(spec, timesteps), r.out, budget=budget) for r in runs]
         for result in executor.run(todo, retries):
             request["results"][result.key] = result.to_json()
             write_json_atomic(out / "compare.json", request)  # a report written meanwhile sees the exit codes

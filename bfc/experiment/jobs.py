@@ -46,6 +46,10 @@ class Job:
     """The run directory (created before the first attempt)."""
     log: Path | None = None
     """Where every attempt's output is appended (default ``<run_dir>/train.log``)."""
+    budget: int | None = None
+    """Steps the run is asked for. An attempt on a run already finished with at least that many only checks it
+    (``bfc train --resume`` compares the spec with the run's lock) and writes to the log only when the check
+    fails, so rerunning a finished comparison leaves its runs' files as they were. None: every attempt is logged."""
 
     @property
     def log_file(self) -> Path:

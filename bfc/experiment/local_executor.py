@@ -18,7 +18,9 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from typing import Any
 
+from bfc.errors import BfcError
 from bfc.experiment.jobs import CHILD_ENV, EXIT_LOST, STOP_GRACE_S, Executor, Job, JobResult
+from bfc.store.rundir import RunDir
 
 __all__ = ["LocalExecutor", "StoppedError", "run_attempt"]
 
@@ -111,7 +113,9 @@ def run_attempt(
 ) -> int:
     """Run the job's command once, appending a header and its output to the job's log.
 
-    The command runs in its own process group, with ``PYTHONSAFEPATH=1`` (see the module docstring).
+    A run already finished with the job's budget is only checked, and logged only when the check fails (see
+    :func:`_check_quietly`). The command runs in its own process group, with ``PYTHONSAFEPATH=1`` (see the
+    module docstring).
 
     Args:
         job: The job.
@@ -131,23 +135,55 @@ def run_attempt(
     job.log_file.parent.mkdir(parents=True, exist_ok=True)
     preexec = _die_with_parent() if die_with_parent else None
     start = children.start if children is not None else subprocess.Popen
+    head = f"--- {time.strftime('%Y-%m-%dT%H:%M:%S')} attempt {attempt}" + (f" ({where})" if where else "")
+    if _already_done(job):
+        return _check_quietly(job, head, start, preexec, children)
     with job.log_file.open("a", encoding="utf-8") as log:
-        head = f"--- {time.strftime('%Y-%m-%dT%H:%M:%S')} attempt {attempt}" + (f" ({where})" if where else "")
         log.write(f"{head}: {' '.join(job.command)}\n")
         log.flush()
-        proc = start(
-            job.command,
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            preexec_fn=preexec,
-            start_new_session=True,
-            env=os.environ | CHILD_ENV,
-        )
+        proc = _spawn(job, start, preexec, stdout=log)
         try:
             return proc.wait()
         finally:
             if children is not None:
                 children.ended(proc)
+
+
+def _spawn(job: Job, start: Callable[..., subprocess.Popen], preexec: Any, stdout: Any) -> subprocess.Popen:
+    """Start the job's command in its own session, stderr into ``stdout``, with :data:`CHILD_ENV`."""
+    return start(job.command, stdout=stdout, stderr=subprocess.STDOUT, preexec_fn=preexec, start_new_session=True,
+                 env=os.environ | CHILD_ENV)  # fmt: skip
+
+
+def _already_done(job: Job) -> bool:
+    """Whether the job's run is finished with at least ``job.budget`` steps (False when it has no budget)."""
+    if job.budget is None:
+        return False
+    try:
+        return RunDir.is_done(RunDir(job.run_dir).read_info(), job.budget)
+    except BfcError:
+        return False
+
+
+def _check_quietly(
+    job: Job, head: str, start: Callable[..., subprocess.Popen], preexec: Any, children: _Children | None
+) -> int:
+    """Run the command of a job whose run is done, keeping its output out of the log unless it fails.
+
+    On a done run ``bfc train --resume`` only checks the spec against the run's lock and prints a line, so its
+    output is small enough to hold. Logging that line on every rerun of a finished comparison would rewrite
+    the train.log of runs that are committed as results.
+    """
+    proc = _spawn(job, start, preexec, stdout=subprocess.PIPE)
+    try:
+        output, _ = proc.communicate()
+    finally:
+        if children is not None:
+            children.ended(proc)
+    if proc.returncode != 0:  # a refused resume (the spec changed) must be in the log, as any failed attempt
+        with job.log_file.open("a", encoding="utf-8") as log:
+            log.write(f"{head}: {' '.join(job.command)}\n{output.decode('utf-8', 'replace')}")
+    return proc.returncode
 
 
 def _exit_on_signal(signum: int, frame: object) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import socket
 import sys
@@ -42,7 +43,7 @@ def _ray_attempt(job: Job, attempt: int, driver_python: str) -> int:
     command = list(job.command)
     if command and command[0] == driver_python:
         command[0] = sys.executable  # this node's Python (the one importing bfc here), wherever it is installed
-    job = Job(job.key, command, job.run_dir, job.log)
+    job = dataclasses.replace(job, command=command)
     pid_file = job.run_dir / PID_FILE
     job.run_dir.mkdir(parents=True, exist_ok=True)
     previous = ""

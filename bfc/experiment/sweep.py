@@ -44,10 +44,13 @@ _SUMMARY_FIELDS = ("return_vanilla", "return_shaped", "energy", "energy_abs", "a
                    "violation_fraction", "length")  # fmt: skip
 
 
-def _job(point_dir: Path, seed: int, timesteps: int | None, key: str) -> Job:
-    """The ``bfc train ... --resume`` job of one (point, seed): the point's spec.yaml into its ``seed_<k>``."""
+def _job(point_dir: Path, seed: int, timesteps: int | None, key: str, budget: int) -> Job:
+    """The ``bfc train ... --resume`` job of one (point, seed): the point's spec.yaml into its ``seed_<k>``.
+
+    ``budget``: the steps every run is asked for (``timesteps``, else the spec's; a point changes only the barrier).
+    """
     out = point_dir / f"seed_{seed}"
-    return Job(key, train_command(point_dir / "spec.yaml", out, seed, timesteps), out)
+    return Job(key, train_command(point_dir / "spec.yaml", out, seed, timesteps), out, budget=budget)
 
 
 def _run_progress(run_dir: Path) -> tuple[str | None, int | None, int | None]:
@@ -173,7 +176,7 @@ def sweep(
     from bfc.train.config_check import parse_trainer
 
     loaded = load_spec(spec)
-    parse_trainer(loaded.spec.trainer, str(loaded.path))
+    budget = timesteps or parse_trainer(loaded.spec.trainer, str(loaded.path)).timesteps
     metric = metric or DEFAULT_METRIC
     _check_metric(metric)
     seeds = [int(s) for s in seeds]
@@ -225,7 +228,7 @@ def sweep(
         save()
         # Seeds outer, so partial results cover every point.
         plan = {f"{names[i]}/seed_{s}": (i, s) for s in seeds for i in range(len(grid))}
-        todo = [_job(out / "points" / names[i], s, timesteps, key) for key, (i, s) in plan.items()]
+        todo = [_job(out / "points" / names[i], s, timesteps, key, budget) for key, (i, s) in plan.items()]
         for result in executor.run(todo, retries):
             i, seed = plan[result.key]
             record = next(r for r in points[i]["runs"] if r["seed"] == seed)
