@@ -90,7 +90,16 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
   echo "== $(date -Is) end $name (exit $rc)"
 }
 
-out="$repo/results"
+# Every --out goes through the snapshot's results/, a link to the checkout's: the commands then name their output
+# results/... as a reader at the repository root would type it, and that is what each report.md and summary.json
+# records (with "$repo/results" they recorded this machine's absolute path, so every rerun rewrote them).
+if [ -L "$snap/results" ] || [ ! -e "$snap/results" ]; then
+  ln -sfn "$repo/results" "$snap/results"
+else
+  echo "queue.sh: $snap/results exists and is not a link; the snapshot's results/ must link to $repo/results" >&2
+  exit 2
+fi
+out="results"
 # Issue 15: the Go1 at the CPU recipe's budget (14.7M steps; a vanilla/exponential pair side by side takes 80-95 min
 # on the velocity and angle tasks, 108-113 min on jump; not the task's doing: jump's PPO updates, which do not
 # depend on the task, were slower by as much, so that session's machine was). One seed per item: a pair is
