@@ -147,6 +147,21 @@ def test_a_deadline_in_the_past_is_refused(tmp_path: Path) -> None:
     assert done.returncode == 2 and "in the past" in done.stderr and not (tmp_path / "calls").exists()
 
 
+def test_outputs_go_through_the_snapshots_link_to_results(tmp_path: Path) -> None:
+    done = _run_queue(tmp_path, "+60 min")
+    assert done.returncode == 0, done.stderr
+    link = tmp_path / "snapshot" / "results"
+    assert link.is_symlink() and link.resolve() == (tmp_path / "repo" / "results").resolve()
+    calls = (tmp_path / "calls").read_text().splitlines()
+    assert calls and all(" --out results/" in call for call in calls)  # as typed at the repository root
+
+
+def test_a_snapshot_with_its_own_results_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "snapshot" / "results").mkdir(parents=True)
+    done = _run_queue(tmp_path, "+60 min")
+    assert done.returncode == 2 and "is not a link" in done.stderr and not (tmp_path / "calls").exists()
+
+
 def test_a_slowdown_scales_every_estimate(tmp_path: Path) -> None:
     done = _run_queue(tmp_path, "+100 min", slowdown="1.8")
     assert done.returncode == 0, done.stderr
