@@ -128,17 +128,44 @@ run halfcheetah-screen-exp-a0.01 50 sweep specs/walkers/halfcheetah-exp.yaml --p
 run halfcheetah-screen-exp-a0.03 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
 run halfcheetah-screen-quad 50 sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
 run halfcheetah-screen-auto 25 sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
-# Issue 16: PPO on the batched HalfCheetah at a budget where vanilla plateaus (10M steps), with the 10M recipe of
-# specs/walkers/ppo-10m (128 envs x 32 steps, 5 epochs of 4 mini-batches). The recipe's probe, vanilla seed 0,
-# ran at 1.4-1.6 s an update as a third process beside two CartPole runs (about 65 min for 10M steps; two at a
-# time alone, about 45-50 min) and plateaued near 5,400 from 5M steps on (results/walkers-ppo-10m/README.md);
-# it is that comparison's vanilla seed 0, copied in. One seed per item: 3 runs, a round of two and one alone
-# (seed 0: the two shaped runs).
+# Issue 16: PPO on the batched walkers at a budget where vanilla plateaus (10M steps), with the 10M recipe of
+# specs/walkers/ppo-10m (128 envs x 32 steps, 5 epochs of 4 mini-batches). Each recipe's probe, vanilla seed 0,
+# is that comparison's vanilla seed 0 (results/walkers-ppo-10m/README.md). HalfCheetah's probe ran at 1.4-1.6 s
+# an update as a third process beside two CartPole runs (74 min for 10M steps; two at a time alone, about 45-50
+# min) and plateaued near 5,400 from 5M steps on. Ant's updates take 3-3.5 s as a third process (its contacts
+# make the physics about 3x slower), so about 105 min two at a time.
+# Two new runs per item, what two cores finish together: each item is a seeds-by-variants rectangle of the plan
+# of which exactly two runs are not done yet (seed 0: the shaped pair; then vanilla and exponential of a seed,
+# or the quadratic runs of two seeds). The last item of each walker is the whole comparison, so its report
+# covers every run.
 run halfcheetah-ppo10m-seed0 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
-run halfcheetah-ppo10m-seed1 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
-run halfcheetah-ppo10m-seed2 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-2 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
-run halfcheetah-ppo10m-seed3 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-3 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
-run halfcheetah-ppo10m-seed4 110 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed1-ve 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed12-q 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-2 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed2-ve 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed3-ve 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed34-q 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+run halfcheetah-ppo10m-seed4 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+# Issue 16: the TD3 confirmation on HalfCheetah: vanilla and the screen's best exponential and quadratic barriers
+# (the defaults of specs/walkers/halfcheetah-{exp,quad}.yaml, chosen by results/halfcheetah-screen), 5 seeds at
+# 150k steps; each kernel from its own spec (--arm, on the items with quadratic runs), so each at its own delta. About 55 min a run two at a time
+# (the 60k screen runs took 20-24 min). Two new runs per item, as for PPO; the last one trains the fifth
+# quadratic seed alone and reports the whole comparison.
+run halfcheetah-td3-150k-seed0-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed01-q 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants quadratic --arm quadratic=specs/walkers/halfcheetah-quad.yaml --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed1-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed2-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-2 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed23-q 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-3 --variants quadratic --arm quadratic=specs/walkers/halfcheetah-quad.yaml --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed3-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-3 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed4-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+run halfcheetah-td3-150k-seed4 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --arm quadratic=specs/walkers/halfcheetah-quad.yaml --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
+# Ant at 10M steps with PPO: the 10M recipe and the pairs of the HalfCheetah PPO items above.
+run ant-ppo10m-seed0 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed1-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed12-q 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-2 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed2-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed3-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed34-q 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-4 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed4 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
 # The same screen on Ant, at 150k steps: at 60k vanilla Ant had barely started (return 239 +- 216, 0.48 m/s,
 # results/ant-screen/vanilla), so 60k could not rank delta. TD3 on Ant runs at 40-45 steps/s here, so a point
 # (2 seeds side by side) takes about 65 min; one point per item, so that an item fits what is left of a
@@ -155,5 +182,4 @@ run ant-screen-quad-a0.03 65 sweep specs/walkers/ant-quad.yaml --param delta.a=0
 run ant-screen-exp-a0.01-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.01-analytic"
 run ant-screen-exp-a0.003-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.003-analytic"
 run ant-screen-exp-a0.03-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.03 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.03-analytic"
-# Not queued: the TD3 confirmations (5 seeds at 150k steps of the screen's best exponential and quadratic: they
-# depend on the screen) and the 10M-step PPO walkers (15 runs per walker; far beyond this machine, see README).
+# Not queued: PPO Humanoid at 10M steps (no recipe yet; see results/README.md, "What is left").

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from bfc.experiment.arms import check_arms
 from bfc.experiment.compare import parse_seeds, plan_runs
 from bfc.experiment.sweep_grid import grid_points, point_spec
 from bfc.spec import load_spec
@@ -61,12 +62,33 @@ def test_each_queued_command_is_valid(name: str, args: list[str], tmp_path: Path
     assert options["--jobs"] == ["2"] and options["--out"][0].startswith("$out/")  # into results/, two at a time
     if args[0] == "compare":
         variants = options["--variants"][0].split(",")
-        plan_runs(tmp_path, variants, seeds)
+        arms = dict(arm.split("=", 1) for arm in options.get("--arm", []))
+        arm_specs = check_arms(loaded, {kernel: REPO / path for kernel, path in arms.items()}, variants)
+        plan_runs(tmp_path, variants, seeds, arm_specs)
         for variant in variants:
             make_variant(loaded, variant)
     else:
         for point in grid_points(options["--param"]):
             point_spec(loaded, point)
+
+
+@pytest.mark.parametrize(
+    ("prefix", "done"),
+    [("halfcheetah-ppo10m-", {("vanilla", 0)}), ("ant-ppo10m-", {("vanilla", 0)}), ("halfcheetah-td3-150k-", set())],
+)
+def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(prefix: str, done: set) -> None:
+    # At most two new runs per item is what two cores finish together (PPO's vanilla seed 0 is the recipe's probe,
+    # trained first); the last item reports every run of the 5-seed comparison.
+    items = [(name, args) for name, args in _commands() if name.startswith(prefix)]
+    assert items
+    for name, args in items:
+        _, options = _options(args)
+        runs = {(v, s) for v in options["--variants"][0].split(",") for s in parse_seeds(options["--seeds"][0])}
+        assert len(runs - done) == (1 if (name, args) == items[-1] and prefix.endswith("td3-150k-") else 2), name
+        done = done | runs
+    assert done == {(v, s) for v in ("vanilla", "quadratic", "exponential") for s in range(5)}
+    _, last = _options(items[-1][1])
+    assert last["--seeds"] == ["0-4"] and last["--variants"] == ["vanilla,quadratic,exponential"]
 
 
 # The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
