@@ -122,12 +122,12 @@ run cartpole-continuous-seeds012 120 compare specs/cartpole/continuous-exponenti
 run cartpole-continuous-seeds34 120 compare specs/cartpole/continuous-exponential.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --arm quadratic=specs/cartpole/continuous-quadratic.yaml --jobs 2 --out "$out/cartpole-continuous"
 # Issue 16: the delta screen on HalfCheetah with TD3 (2 seeds, 60k steps, about 15-25 min per run; one
 # exponential a per item, so that an item fits what is left of a session).
-run halfcheetah-screen-vanilla 25 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/vanilla"
-run halfcheetah-screen-exp-a0.003 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.003 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.003"
-run halfcheetah-screen-exp-a0.01 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.01 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.01"
-run halfcheetah-screen-exp-a0.03 50 sweep specs/walkers/halfcheetah-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
-run halfcheetah-screen-quad 50 sweep specs/walkers/halfcheetah-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
-run halfcheetah-screen-auto 25 sweep specs/walkers/halfcheetah-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
+run halfcheetah-screen-vanilla 25 compare results/halfcheetah-screen/screened-exp.yaml --seeds 0-1 --variants vanilla --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/vanilla"
+run halfcheetah-screen-exp-a0.003 50 sweep results/halfcheetah-screen/screened-exp.yaml --param delta.a=0.003 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.003"
+run halfcheetah-screen-exp-a0.01 50 sweep results/halfcheetah-screen/screened-exp.yaml --param delta.a=0.01 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.01"
+run halfcheetah-screen-exp-a0.03 50 sweep results/halfcheetah-screen/screened-exp.yaml --param delta.a=0.03 --param hdot=analytic,difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-a0.03"
+run halfcheetah-screen-quad 50 sweep results/halfcheetah-screen/screened-quad.yaml --param delta.a=0.01,0.03 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/quadratic"
+run halfcheetah-screen-auto 25 sweep results/halfcheetah-screen/screened-exp.yaml --param weight=auto --param hdot=difference --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/auto"
 # Issue 16: PPO on the batched walkers at a budget where vanilla plateaus (10M steps), with the 10M recipe of
 # specs/walkers/ppo-10m (128 envs x 32 steps, 5 epochs of 4 mini-batches). Each recipe's probe, vanilla seed 0,
 # is that comparison's vanilla seed 0 (results/walkers-ppo-10m/README.md). HalfCheetah's probe ran at 1.4-1.6 s
