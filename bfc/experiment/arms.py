@@ -15,6 +15,7 @@ the shaping: the same env, robot, keyframe, ``scale_by_dt``, ``shaping`` and tra
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -71,7 +72,7 @@ def check_arms(base: LoadedSpec, arms: Mapping[str, Path], variants: Sequence[st
             )
         loaded = load_spec(path)
         _check_same_training(base, loaded, kernel)
-        checked[kernel] = Path(path).resolve()
+        checked[kernel] = Path(os.path.abspath(path))  # as compare's own spec: absolute, links kept
     return checked
 
 

@@ -133,7 +133,9 @@ def compare(
         BfcError: Bad spec, seeds, variants, arms or backend options, or no Ray cluster at ``address`` (before
             any run starts).
     """
-    spec = Path(spec).resolve()
+    # Absolute for the children (a Ray worker runs elsewhere) but not through symlinks, so that a spec reached
+    # through a link below the working directory is recorded relative to it.
+    spec = Path(os.path.abspath(spec))
     base = load_spec(spec)  # fail fast on a bad spec, before any process starts
     arm_specs = check_arms(base, arms or {}, variants)
     executor = make_executor(backend, jobs=jobs, address=address, cpus_per_run=cpus_per_run,

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,7 @@ import numpy as np
 from bfc.errors import BfcError
 from bfc.experiment.executor import make_executor
 from bfc.experiment.jobs import Executor, Job, JobResult, train_command
+from bfc.experiment.labels import display_path
 from bfc.experiment.sweep_grid import grid_points, param_items, point_name, point_spec
 from bfc.experiment.sweep_report import plot_sweep, write_ranking
 from bfc.spec.load import load_spec
@@ -204,7 +206,7 @@ def sweep(
                      "eval": None} for s in seeds]  # fmt: skip
             points.append({"name": name, "values": point, "spec": f"points/{name}/spec.yaml", "runs": runs})
         request = {
-            "spec": str(loaded.path),
+            "spec": display_path(os.path.abspath(spec)),  # as typed relative to the cwd, not a resolved link
             "params": {key: values for key, values in items},
             "seeds": seeds,
             "timesteps": timesteps,

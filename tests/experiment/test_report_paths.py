@@ -68,3 +68,31 @@ def test_report_keeps_paths_outside_the_cwd_as_given(tmp_path: Path, monkeypatch
     out = with_spec(make_walker_dir(tmp_path / "cmp"), "/specs/fake.yaml")
     md = write_report(out, evaluate=False).read_text()
     assert "bfc compare /specs/fake.yaml" in md and f"bfc report {out}" in md
+
+
+def test_a_spec_reached_through_a_link_is_recorded_as_typed(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # results/queue.sh runs from a code snapshot whose results/ links to the checkout's: the spec and arm that
+    # compare.json and sweep.json record are results/..., not the link's target on this machine.
+    from bfc.experiment import compare as compare_module
+    from bfc.experiment import sweep as sweep_module
+
+    from ..train.test_train import CARTPOLE, spec_with_trainer
+    from .test_compare_order import _BackwardsExecutor
+    from .test_sweep import TINY_TRAINER
+
+    elsewhere = tmp_path / "checkout" / "results"
+    elsewhere.mkdir(parents=True)
+    spec = spec_with_trainer(elsewhere, CARTPOLE, TINY_TRAINER)
+    snapshot = tmp_path / "snapshot"
+    snapshot.mkdir()
+    (snapshot / "results").symlink_to(elsewhere)
+    monkeypatch.chdir(snapshot)
+    for module in (compare_module, sweep_module):
+        monkeypatch.setattr(module, "make_executor", lambda *args, **kwargs: _BackwardsExecutor())
+    typed = f"results/{spec.name}"
+    compare_module.compare(typed, "results/cmp", seeds=[0], variants=["vanilla", "exponential"],
+                           arms={"exponential": Path(typed)}, report=False)  # fmt: skip
+    recorded = json.loads((elsewhere / "cmp" / "compare.json").read_text())
+    assert recorded["spec"] == typed and recorded["arms"] == {"exponential": typed}
+    sweep_module.sweep(typed, "results/sweep", ["delta.a=1"], seeds=[0])
+    assert json.loads((elsewhere / "sweep" / "sweep.json").read_text())["request"]["spec"] == typed
