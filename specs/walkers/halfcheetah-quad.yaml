@@ -8,9 +8,14 @@ barriers:
     type: quadratic
     joints: ["b*", "f*"]
     bounds: {from: robot, soft_factor: 1.0, margin: 0.0}
-    delta: {a: 0.1}
+    # delta.a and hdot from the TD3 delta screen (results/halfcheetah-screen/screen.md: 2 seeds x 60k steps per
+    # point, weight 1): a = 0.03 with the difference rate had the higher eval return of the two quadratic points,
+    # 3,850 +- 639 against a = 0.01's 3,739 +- 770, both below vanilla's 4,112 +- 332, at 1.24 [0.81, 1.95] of
+    # vanilla's actuation coefficient. The exponential barrier did better there (specs/walkers/halfcheetah-exp.yaml).
+    # The screen ran from screened-quad.yaml there.
+    delta: {a: 0.03}
     gamma: 1.0
-    hdot: analytic
+    hdot: difference
     nominal_check: error
 # TD3 as in the paper; hyperparameters from rl-baselines3-zoo (MuJoCo TD3: 10k random warm-up steps, Gaussian
 # exploration noise 0.1, SB3 defaults otherwise: lr 1e-3, batch 256, net [400, 300]).

@@ -42,8 +42,17 @@ def auto_spec(tmp_path: Path, target: float = 0.1) -> Path:
     return path
 
 
-def test_rollout_prints_parts_modes_and_a_warning(runner: CliRunner) -> None:
-    result = rollout(runner, CHEETAH, "--steps", "300")
+def heavy_spec(tmp_path: Path) -> Path:
+    """The HalfCheetah spec at a = 0.1, ten times its screened a: a barrier that outweighs the task reward."""
+    data = yaml.safe_load(CHEETAH.read_text())
+    data["barriers"][0]["delta"]["a"] = 0.1
+    path = tmp_path / "cheetah-heavy.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_rollout_prints_parts_modes_and_a_warning(runner: CliRunner, tmp_path: Path) -> None:
+    result = rollout(runner, heavy_spec(tmp_path), "--steps", "300")
     assert result.exit_code == 0, result.output
     out = result.output
     for row in ROWS:

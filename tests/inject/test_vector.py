@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import yaml
 from gymnasium.vector import AutoresetMode
 
 import bfc
@@ -9,8 +10,12 @@ from bfc.inject.single import SingleObservationBarrier
 from ..conftest import SPECS
 
 
-def test_vector_barrier_equals_single_env_barrier():
-    spec = compile_spec(SPECS / "walkers/halfcheetah-exp.yaml")
+def test_vector_barrier_equals_single_env_barrier(tmp_path):
+    # The analytic rate reads one observation, so each env's barrier can be recomputed from it alone.
+    data = yaml.safe_load((SPECS / "walkers/halfcheetah-exp.yaml").read_text())
+    data["barriers"][0]["hdot"] = "analytic"
+    (tmp_path / "cheetah-analytic.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    spec = compile_spec(tmp_path / "cheetah-analytic.yaml")
     envs = bfc.make_vector_env(spec, num_envs=3)
     obs, _ = envs.reset(seed=0)
     rng = np.random.default_rng(0)

@@ -190,7 +190,7 @@ def test_variants_swap_the_kernel_and_keep_everything_else():
     loaded = load_spec(SPECS / "walkers/halfcheetah-exp.yaml")
     quad = make_variant(loaded, "quad")
     barrier = quad.loaded.spec.barriers[0]
-    assert barrier.type == "quadratic" and barrier.delta.a == 0.1 and quad.shaping
+    assert barrier.type == "quadratic" and barrier.delta.a == loaded.spec.barriers[0].delta.a and quad.shaping
     assert quad.loaded.spec.trainer == loaded.spec.trainer and quad.loaded.spec.env == loaded.spec.env
     vanilla = make_variant(loaded, "vanilla")
     assert vanilla.shaping is False and vanilla.loaded is loaded
