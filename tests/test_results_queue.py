@@ -73,18 +73,23 @@ def test_each_queued_command_is_valid(name: str, args: list[str], tmp_path: Path
 
 
 @pytest.mark.parametrize(
-    ("prefix", "done"),
-    [("halfcheetah-ppo10m-", {("vanilla", 0)}), ("ant-ppo10m-", {("vanilla", 0)}), ("halfcheetah-td3-150k-", set())],
+    ("prefix", "done", "last_adds"),
+    [
+        ("halfcheetah-ppo10m-", {("vanilla", 0)}, 2),  # vanilla seed 0 is the recipe's probe, trained first
+        ("ant-ppo10m-", {("vanilla", 0)}, 2),
+        ("halfcheetah-td3-150k-", set(), 1),  # 15 runs: the last one trains alone
+    ],
 )
-def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(prefix: str, done: set) -> None:
-    # At most two new runs per item is what two cores finish together (PPO's vanilla seed 0 is the recipe's probe,
-    # trained first); the last item reports every run of the 5-seed comparison.
+def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(
+    prefix: str, done: set[tuple[str, int]], last_adds: int
+) -> None:
+    # Two new runs per item is what two cores finish together; the last item reports every run of the comparison.
     items = [(name, args) for name, args in _commands() if name.startswith(prefix)]
     assert items
-    for name, args in items:
+    for i, (name, args) in enumerate(items):
         _, options = _options(args)
         runs = {(v, s) for v in options["--variants"][0].split(",") for s in parse_seeds(options["--seeds"][0])}
-        assert len(runs - done) == (1 if (name, args) == items[-1] and prefix.endswith("td3-150k-") else 2), name
+        assert len(runs - done) == (last_adds if i == len(items) - 1 else 2), name
         done = done | runs
     assert done == {(v, s) for v in ("vanilla", "quadratic", "exponential") for s in range(5)}
     _, last = _options(items[-1][1])
