@@ -6,10 +6,11 @@
 #
 #   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] bash results/queue.sh [SNAPSHOT_DIR]
 #
-# QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min"; a clock time already past today means tomorrow's)
-# is when the machine will be gone. An item whose estimate (the minutes after its name, on a quiet 2-core
-# machine, for the whole item) would end after it is skipped, and so is every later item with the same --out (it builds on the skipped one); shorter items
-# further down still run. So the cores are not spent on runs that a session's end would throw away.
+# QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min"; a clock time already past today means tomorrow's) is
+# when the machine will be gone. An item whose estimate (the minutes after its name, on a quiet 2-core machine, for
+# the whole item) would end after it is skipped, and so is every later item with the same --out (it builds on the
+# skipped one); shorter items further down still run. So the cores are not spent on runs that a session's end would
+# throw away.
 # An item whose runs have all finished (`bfc compare/sweep ... --pending` prints nothing) is never skipped: it
 # only rewrites its report, and skipping it would skip every later item with its --out.
 # QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
@@ -146,10 +147,10 @@ run halfcheetah-ppo10m-seed3-ve 55 compare specs/walkers/ppo-10m/halfcheetah-exp
 run halfcheetah-ppo10m-seed34-q 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
 run halfcheetah-ppo10m-seed4 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
 # Issue 16: the TD3 confirmation on HalfCheetah: vanilla and the screen's best exponential and quadratic barriers
-# (the defaults of specs/walkers/halfcheetah-{exp,quad}.yaml, chosen by results/halfcheetah-screen), 5 seeds at
-# 150k steps; each kernel from its own spec (--arm, on the items with quadratic runs), so each at its own delta. About 55 min a run two at a time
-# (the 60k screen runs took 20-24 min). Two new runs per item, as for PPO; the last one trains the fifth
-# quadratic seed alone and reports the whole comparison.
+# (the defaults of specs/walkers/halfcheetah-{exp,quad}.yaml, chosen by results/halfcheetah-screen), 5 seeds at 150k
+# steps; each kernel from its own spec (--arm, on the items with quadratic runs), so each at its own delta. About 55
+# min a run two at a time (the 60k screen runs took 18-32 min). Two new runs per item, as for PPO; the last one
+# trains the fifth quadratic seed alone and reports the whole comparison.
 run halfcheetah-td3-150k-seed0-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
 run halfcheetah-td3-150k-seed01-q 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants quadratic --arm quadratic=specs/walkers/halfcheetah-quad.yaml --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
 run halfcheetah-td3-150k-seed1-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-1 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
