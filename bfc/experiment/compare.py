@@ -23,10 +23,9 @@ from typing import Any
 from bfc.errors import BfcError
 from bfc.experiment.arms import check_arms
 from bfc.experiment.executor import make_executor
-from bfc.experiment.jobs import Job, train_command
+from bfc.experiment.jobs import Job, run_budget, train_command
 from bfc.spec.load import load_spec
 from bfc.store.atomic import write_json_atomic
-from bfc.train.config_check import parse_trainer
 from bfc.train.variants import ALIASES, VARIANTS
 
 __all__ = ["RunRequest", "compare", "parse_seeds", "plan_runs"]
@@ -151,7 +150,7 @@ def compare(
     if arm_specs:  # absent otherwise, so a compare.json of the compared spec alone reads as before
         request["arms"] = {k: _shown(v) for k, v in arm_specs.items()}
     by_key = {r.key: r for r in runs}
-    budget = timesteps or parse_trainer(base.spec.trainer, str(spec)).timesteps  # every arm has the same
+    budget = run_budget(base, timesteps)  # every arm has the same: arms differ only in the shaping
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written
         out.mkdir(parents=True, exist_ok=True)
         write_json_atomic(out / "compare.json", request)

@@ -7,7 +7,10 @@ from abc import ABC, abstractmethod
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
+
+if TYPE_CHECKING:
+    from bfc.spec.load import LoadedSpec
 
 __all__ = [
     "BACKENDS",
@@ -18,6 +21,7 @@ __all__ = [
     "JobResult",
     "PID_FILE",
     "STOP_GRACE_S",
+    "run_budget",
     "train_command",
 ]
 
@@ -90,6 +94,17 @@ def train_command(spec: Path, out: Path, seed: int, timesteps: int | None, varia
     cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec)] + (["--variant", variant] if variant else [])
     cmd += ["--seed", str(seed), "--out", str(out), "--resume"]
     return cmd + (["--timesteps", str(timesteps)] if timesteps else [])
+
+
+def run_budget(loaded: LoadedSpec, timesteps: int | None) -> int:
+    """The steps every run of a ``bfc compare`` or ``bfc sweep`` is asked for: ``timesteps``, else the spec's.
+
+    Raises:
+        BfcError: A bad ``trainer:`` section (named by file and field).
+    """
+    from bfc.train.config_check import parse_trainer  # the trainer checks only where a budget is asked for
+
+    return timesteps or parse_trainer(loaded.spec.trainer, str(loaded.path)).timesteps
 
 
 class Executor(ABC):

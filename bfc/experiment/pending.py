@@ -15,10 +15,10 @@ from pathlib import Path
 from bfc.errors import BfcError
 from bfc.experiment.arms import check_arms
 from bfc.experiment.compare import plan_runs
+from bfc.experiment.jobs import run_budget
 from bfc.experiment.sweep_grid import grid_points, param_items, point_name
-from bfc.spec.load import LoadedSpec, load_spec
+from bfc.spec.load import load_spec
 from bfc.store.rundir import RunDir
-from bfc.train.config_check import parse_trainer
 
 __all__ = ["compare_pending", "pending_lines", "run_left", "sweep_pending"]
 
@@ -48,11 +48,6 @@ def pending_lines(runs: Mapping[str, Path], timesteps: int) -> list[str]:
     return lines
 
 
-def _budget(loaded: LoadedSpec, timesteps: int | None) -> int:
-    """The steps every run is asked for: ``timesteps``, else the spec's ``trainer.timesteps``."""
-    return timesteps or parse_trainer(loaded.spec.trainer, str(loaded.path)).timesteps
-
-
 def compare_pending(
     spec: str | Path,
     out: str | Path,
@@ -67,7 +62,7 @@ def compare_pending(
         BfcError: Bad spec, trainer section, variants or arms (as the command itself would).
     """
     loaded = load_spec(spec)
-    budget = _budget(loaded, timesteps)
+    budget = run_budget(loaded, timesteps)
     check_arms(loaded, arms or {}, variants)  # an arm's spec trains with the compared spec's budget
     runs = plan_runs(Path(out), list(variants), list(seeds))
     return pending_lines({r.key: r.out for r in runs}, budget)
@@ -83,7 +78,7 @@ def sweep_pending(
     Raises:
         BfcError: Bad spec, trainer section or ``--param`` (as the command itself would).
     """
-    budget = _budget(load_spec(spec), timesteps)
+    budget = run_budget(load_spec(spec), timesteps)
     names = [point_name(point) for point in grid_points(param_items(params))]
     points = Path(out) / "points"
     runs = {f"{name}/seed_{s}": points / name / f"seed_{s}" for s in seeds for name in names}  # sweep's order

@@ -27,7 +27,7 @@ import numpy as np
 
 from bfc.errors import BfcError
 from bfc.experiment.executor import make_executor
-from bfc.experiment.jobs import Executor, Job, JobResult, train_command
+from bfc.experiment.jobs import Executor, Job, JobResult, run_budget, train_command
 from bfc.experiment.labels import display_path
 from bfc.experiment.sweep_grid import grid_points, param_items, point_name, point_spec
 from bfc.experiment.sweep_report import plot_sweep, write_ranking
@@ -175,10 +175,8 @@ def sweep(
         BfcError: Bad spec, trainer section, parameter, point value, seeds, metric or backend options, or no Ray
             cluster at ``address`` (before anything trains).
     """
-    from bfc.train.config_check import parse_trainer
-
     loaded = load_spec(spec)
-    budget = timesteps or parse_trainer(loaded.spec.trainer, str(loaded.path)).timesteps
+    budget = run_budget(loaded, timesteps)
     metric = metric or DEFAULT_METRIC
     _check_metric(metric)
     seeds = [int(s) for s in seeds]
