@@ -34,21 +34,24 @@ def telescoping_rows(output: str) -> dict[tuple[str, str], float]:
     return rows
 
 
-def auto_spec(tmp_path: Path, target: float = 0.1) -> Path:
+def cheetah_with(tmp_path: Path, name: str, **barrier: object) -> Path:
+    """The bundled HalfCheetah spec with its barrier's fields ``barrier`` replaced, written as ``name``.yaml."""
     data = yaml.safe_load(CHEETAH.read_text())
-    data["barriers"][0] |= {"weight": "auto", "calibration": {"target": target, "steps": 300, "seed": 0}}
-    path = tmp_path / "cheetah-auto.yaml"
+    data["barriers"][0] |= barrier
+    path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
+
+
+def auto_spec(tmp_path: Path, target: float = 0.1) -> Path:
+    calibration = {"target": target, "steps": 300, "seed": 0}
+    return cheetah_with(tmp_path, "cheetah-auto", weight="auto", calibration=calibration)
 
 
 def heavy_spec(tmp_path: Path) -> Path:
     """The HalfCheetah spec at a = 0.1, ten times its screened a: a barrier that outweighs the task reward."""
-    data = yaml.safe_load(CHEETAH.read_text())
-    data["barriers"][0]["delta"]["a"] = 0.1
-    path = tmp_path / "cheetah-heavy.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    delta = yaml.safe_load(CHEETAH.read_text())["barriers"][0]["delta"]
+    return cheetah_with(tmp_path, "cheetah-heavy", delta=delta | {"a": 0.1})
 
 
 def test_rollout_prints_parts_modes_and_a_warning(runner: CliRunner, tmp_path: Path) -> None:
