@@ -1,4 +1,4 @@
-# sweep point weight=auto,hdot=difference of halfcheetah-exp.yaml
+# sweep point weight=auto,hdot=difference of screened-exp.yaml
 env: HalfCheetah-v5
 robot: env
 barriers:

@@ -1,4 +1,4 @@
-# sweep point delta.a=0.03,hdot=difference,weight=1 of halfcheetah-quad.yaml
+# sweep point delta.a=0.03,hdot=difference,weight=1 of screened-quad.yaml
 env: HalfCheetah-v5
 robot: env
 barriers:
