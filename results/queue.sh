@@ -146,6 +146,10 @@ run halfcheetah-ppo10m-seed2-ve 55 compare specs/walkers/ppo-10m/halfcheetah-exp
 run halfcheetah-ppo10m-seed3-ve 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
 run halfcheetah-ppo10m-seed34-q 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
 run halfcheetah-ppo10m-seed4 55 compare specs/walkers/ppo-10m/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/halfcheetah"
+# Issue 16 asks for 5 seeds behind every claim row; the Go1 energy row (velocity task) has 3. One seed a pair, as
+# for the Go1 items above (76-97 min a run two at a time).
+run go1-velocity-cpu-seed3 95 compare specs/go1/velocity-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
+run go1-velocity-cpu-seed4 95 compare specs/go1/velocity-exp.yaml --seeds 0-4 --variants vanilla,exponential --jobs 2 --out "$out/go1/velocity-cpu"
 # Issue 16: the TD3 confirmation on HalfCheetah: vanilla and the screen's best exponential and quadratic barriers
 # (the defaults of specs/walkers/halfcheetah-{exp,quad}.yaml, chosen by results/halfcheetah-screen), 5 seeds at 150k
 # steps; each kernel from its own spec (--arm, on the items with quadratic runs), so each at its own delta. About 55
@@ -183,4 +187,11 @@ run ant-screen-quad-a0.03 65 sweep specs/walkers/ant-quad.yaml --param delta.a=0
 run ant-screen-exp-a0.01-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.01 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.01-analytic"
 run ant-screen-exp-a0.003-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.003 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.003-analytic"
 run ant-screen-exp-a0.03-analytic 65 sweep specs/walkers/ant-exp.yaml --param delta.a=0.03 --param hdot=analytic --param weight=1 --seeds 0-1 --timesteps 150000 --jobs 2 --out "$out/ant-screen/exponential-a0.03-analytic"
+# Last: the Go1 angle and jump tasks to 5 seeds (they have 2; the claim row's figure is the velocity task's).
+run go1-angle-seed2 95 compare specs/go1/angle-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
+run go1-angle-seed3 95 compare specs/go1/angle-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
+run go1-angle-seed4 95 compare specs/go1/angle-exp.yaml --seeds 0-4 --variants vanilla,exponential --jobs 2 --out "$out/go1/angle"
+run go1-jump-seed2 120 compare specs/go1/jump-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+run go1-jump-seed3 120 compare specs/go1/jump-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
+run go1-jump-seed4 120 compare specs/go1/jump-exp.yaml --seeds 0-4 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 # Not queued: PPO Humanoid at 10M steps (no recipe yet; see results/README.md, "What is left").

@@ -72,28 +72,35 @@ def test_each_queued_command_is_valid(name: str, args: list[str], tmp_path: Path
             point_spec(loaded, point)
 
 
+_THREE = ("vanilla", "quadratic", "exponential")
+_GO1 = ("vanilla", "exponential")
+
+
 @pytest.mark.parametrize(
-    ("prefix", "done", "last_adds"),
+    ("pattern", "done", "last_adds", "variants"),
     [
-        ("halfcheetah-ppo10m-", {("vanilla", 0)}, 2),  # vanilla seed 0 is the recipe's probe, trained first
-        ("ant-ppo10m-", {("vanilla", 0)}, 2),
-        ("halfcheetah-td3-150k-", set(), 1),  # 15 runs: the last one trains alone
+        (r"halfcheetah-ppo10m-", {("vanilla", 0)}, 2, _THREE),  # vanilla seed 0 is the recipe's probe, trained first
+        (r"ant-ppo10m-", {("vanilla", 0)}, 2, _THREE),
+        (r"halfcheetah-td3-150k-", set(), 1, _THREE),  # 15 runs: the last one trains alone
+        (r"go1-velocity-cpu-seed\d$", {(v, s) for v in _GO1 for s in range(3)}, 2, _GO1),  # after the 3-seed item
+        (r"go1-angle-seed\d$", set(), 2, _GO1),
+        (r"go1-jump-seed\d$", set(), 2, _GO1),
     ],
 )
 def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(
-    prefix: str, done: set[tuple[str, int]], last_adds: int
+    pattern: str, done: set[tuple[str, int]], last_adds: int, variants: tuple[str, ...]
 ) -> None:
     # Two new runs per item is what two cores finish together; the last item reports every run of the comparison.
-    items = [(name, args) for name, args in _commands() if name.startswith(prefix)]
+    items = [(name, args) for name, args in _commands() if re.match(pattern, name)]
     assert items
     for i, (name, args) in enumerate(items):
         _, options = _options(args)
         runs = {(v, s) for v in options["--variants"][0].split(",") for s in parse_seeds(options["--seeds"][0])}
         assert len(runs - done) == (last_adds if i == len(items) - 1 else 2), name
         done = done | runs
-    assert done == {(v, s) for v in ("vanilla", "quadratic", "exponential") for s in range(5)}
+    assert done == {(v, s) for v in variants for s in range(5)}
     _, last = _options(items[-1][1])
-    assert last["--seeds"] == ["0-4"] and last["--variants"] == ["vanilla,quadratic,exponential"]
+    assert last["--seeds"] == ["0-4"] and last["--variants"] == [",".join(variants)]
 
 
 # The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
