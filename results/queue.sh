@@ -194,4 +194,5 @@ run go1-angle-seed4 95 compare specs/go1/angle-exp.yaml --seeds 0-4 --variants v
 run go1-jump-seed2 120 compare specs/go1/jump-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 run go1-jump-seed3 120 compare specs/go1/jump-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
 run go1-jump-seed4 120 compare specs/go1/jump-exp.yaml --seeds 0-4 --variants vanilla,exponential --jobs 2 --out "$out/go1/jump"
-# Not queued: PPO Humanoid at 10M steps (no recipe yet; see results/README.md, "What is left").
+# Not queued: PPO Humanoid at 10M steps. Its recipe exists (specs/walkers/ppo-10m/humanoid-*.yaml), but a run takes
+# about 3.7 h here, past issue 16's 150 minutes a run (results/walkers-ppo-10m/README.md, "Humanoid").
