@@ -24,6 +24,7 @@ from bfc.errors import BfcError
 from bfc.experiment.arms import check_arms
 from bfc.experiment.executor import make_executor
 from bfc.experiment.jobs import Job, run_budget, train_command
+from bfc.experiment.labels import display_path
 from bfc.spec.load import load_spec
 from bfc.store.atomic import write_json_atomic
 from bfc.train.variants import ALIASES, VARIANTS
@@ -143,12 +144,12 @@ def compare(
     # Absolute run directories in the commands: a Ray worker does not run in this process's cwd.
     runs = plan_runs(out.resolve(), variants, seeds, arm_specs)
     request: dict[str, Any] = {
-        "spec": _shown(spec), "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
+        "spec": display_path(spec), "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
         "seeds": seeds, "timesteps": timesteps, "jobs": executor.describe().get("jobs"), "retries": retries,
         "backend": executor.backend, "executor": executor.describe(), "results": {},
     }  # fmt: skip
     if arm_specs:  # absent otherwise, so a compare.json of the compared spec alone reads as before
-        request["arms"] = {k: _shown(v) for k, v in arm_specs.items()}
+        request["arms"] = {k: display_path(v) for k, v in arm_specs.items()}
     by_key = {r.key: r for r in runs}
     budget = run_budget(base, timesteps)  # every arm has the same: arms differ only in the shaping
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written
@@ -172,9 +173,3 @@ def compare(
 
         write_report(out)
     return results
-
-
-def _shown(path: Path) -> str:
-    """A path as compare.json records it: relative to the working directory when it lies below it."""
-    relative = os.path.relpath(path)
-    return relative if not relative.startswith("..") else str(path)
