@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -132,12 +133,14 @@ class ResolvedSpec(_Model):
         one bound, weight, env setting or trainer field; ``bfc train --resume`` accepts such an edit, and one of
         ``trainer.timesteps`` alone (the budget, as ``--timesteps`` changes it). Provenance
         sources (``lower_from`` / ``upper_from``) are compared only when both sides record them (older locks lack
-        them, see :meth:`accepted_hashes`).
+        them, see :meth:`accepted_hashes`). A ``weight: auto`` barrier's measured figures (its weight and
+        calibration) are compared to a relative :data:`CALIBRATION_RTOL`, everything else exactly.
         """
         mine, theirs = _training_payload(self), _training_payload(other)
         if not (_has_provenance_sources(mine) and _has_provenance_sources(theirs)):
             _drop_provenance_sources(mine)
             _drop_provenance_sources(theirs)
+        _align_calibrations(mine, theirs)
         return mine == theirs
 
     def lock(self) -> dict[str, Any]:
@@ -160,6 +163,34 @@ def _training_payload(resolved: ResolvedSpec) -> dict[str, Any]:
     if isinstance(payload.get("trainer"), dict):
         payload["trainer"].pop("timesteps", None)
     return payload
+
+
+CALIBRATION_RTOL = 1e-6
+"""Relative tolerance for a ``weight: auto`` probe's figures when a run is resumed.
+
+The probe is a float64 simulation, and its sums differ in the last digits between CPUs: the Go1 velocity spec's
+weight came out 0.04597898847 on the machine that trained it and 0.04597898851 on the next one (6.6e-10 relative),
+which made ``--resume`` refuse finished runs. 1e-6 is far above that noise and far below any change that
+trains something else.
+"""
+
+
+def _align_calibrations(mine: dict[str, Any], theirs: dict[str, Any]) -> None:
+    """Copy ``mine``'s calibrated figures into ``theirs`` where the two agree to :data:`CALIBRATION_RTOL`.
+
+    Only barriers that both sides calibrated are touched, so a weight set by hand is still compared exactly;
+    figures that differ by more are left as they are and make the payloads unequal.
+    """
+    # Lists of unequal length make the payloads unequal anyway, so zip may stop at the shorter one.
+    for own, other in zip(mine.get("barriers", []), theirs.get("barriers", []), strict=False):
+        own_cal, other_cal = own.get("calibration"), other.get("calibration")
+        if not (isinstance(own_cal, dict) and isinstance(other_cal, dict)):
+            continue
+        pairs = [(own, other, "weight")] + [(own_cal, other_cal, key) for key in own_cal]
+        for a, b, key in pairs:
+            x, y = a.get(key), b.get(key)
+            if isinstance(x, float) and isinstance(y, float) and math.isclose(x, y, rel_tol=CALIBRATION_RTOL):
+                b[key] = x
 
 
 def _provenances(payload: dict[str, Any]) -> list[dict[str, Any]]:

@@ -153,6 +153,33 @@ def test_auto_weight_is_reproducible_recorded_and_hits_the_target(tmp_path, make
     assert shaped / task == pytest.approx(settings["target"], rel=0.1)
 
 
+def _with_barrier(resolved, index, **changes):
+    barriers = list(resolved.barriers)
+    barriers[index] = barriers[index].model_copy(update=changes)
+    return resolved.model_copy(update={"barriers": barriers})
+
+
+def test_a_rerun_probe_that_differs_in_the_last_digits_still_trains_like_the_lock(tmp_path):
+    """Another CPU sums the probe's floats in another order; a resume must not call that a different spec."""
+    data = cartpole()
+    fixed = {k: v for k, v in data["barriers"][0].items() if k not in ("calibration", "weight")}
+    data["barriers"].append(fixed | {"name": "fixed", "weight": 0.3})
+    recorded = compile_spec(write_spec(tmp_path, data)).resolved
+    auto = recorded.barriers[0]
+    noise = 1 + 6.6e-10  # the difference measured between two machines on the Go1 velocity spec
+    rerun = _with_barrier(
+        recorded,
+        0,
+        weight=auto.weight * noise,
+        calibration=auto.calibration.model_copy(update={"weight": auto.weight * noise}),
+    )
+    assert rerun.content_hash() != recorded.content_hash()
+    assert recorded.trains_like(rerun) and rerun.trains_like(recorded)
+    # A real change of the calibrated weight, or any change of a weight set by hand, is another training.
+    assert not recorded.trains_like(_with_barrier(recorded, 0, weight=auto.weight * 1.001))
+    assert not recorded.trains_like(_with_barrier(recorded, 1, weight=0.3 * noise))
+
+
 def test_calibration_defaults_and_a_second_term_keep_their_weight(tmp_path):
     data = cartpole(calibration=None)
     fixed = {k: v for k, v in data["barriers"][0].items() if k != "calibration"} | {"name": "fixed", "weight": 0.3}
