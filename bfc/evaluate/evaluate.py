@@ -2,7 +2,7 @@
 
 Writes ``<run>/eval/episodes.csv`` and ``<run>/eval/summary.json``:
 
-    {"episodes": K, "seed": s, "model": "final/model.zip",
+    {"episodes": K, "seed": s, "model": "final/model.zip", "model_sha256": "<SHA-256 of that file>",
      "mean": {metric: mean over episodes}, "std": {...}, "per_episode": [row, ...],
      "stabilise": {...},          # CartPole only: energy to stabilise vs initial angle
      "tracking": {...}}           # Go1 velocity only: tracking at fixed commands (bfc.evaluate.tracking)
@@ -25,7 +25,7 @@ from bfc.compiler.lock import read_lock
 from bfc.errors import BfcError
 from bfc.metrics.episode import run_episodes
 from bfc.store.atomic import write_json_atomic
-from bfc.store.rundir import RunDir
+from bfc.store.rundir import RunDir, file_sha256
 
 __all__ = ["STABILISE_ANGLES", "energy_to_stabilise", "evaluate_run", "load_sb3_policy", "stabilise_protocol"]
 
@@ -208,6 +208,7 @@ def _write_summary(
         "episodes": episodes,
         "seed": seed,
         "model": model,
+        "model_sha256": file_sha256(run.root / model),  # RunDir.eval_is_stale compares it with the final policy
         "mean": mean,
         "std": std,
         "per_episode": [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}

@@ -100,7 +100,7 @@ def _read_eval(root: Path, evaluate: bool) -> tuple[dict[str, Any] | None, str]:
     stale = run.eval_is_stale()
     if path.is_file() and not (stale and evaluate):
         try:
-            return json.loads(path.read_text(encoding="utf-8")), "older than the final policy" if stale else ""
+            return json.loads(path.read_text(encoding="utf-8")), "not of the final policy" if stale else ""
         except (OSError, ValueError):
             if not evaluate:
                 return None, "unreadable eval/summary.json"

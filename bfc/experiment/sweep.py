@@ -65,7 +65,7 @@ def _run_progress(run_dir: Path) -> tuple[str | None, int | None, int | None]:
 
 
 def _evaluate(run_dir: Path, episodes: int | None) -> dict[str, Any]:
-    """``eval/summary.json`` of the run, reused when it is newer than the final model, else recomputed."""
+    """``eval/summary.json`` of the run, reused when it evaluated the final model, else recomputed."""
     from bfc.evaluate.evaluate import evaluate_run
 
     run = RunDir(run_dir)

@@ -58,6 +58,7 @@ __all__ = [
     "EXECUTOR_FILES",
     "LOCK_NAME",
     "RunDir",
+    "file_sha256",
     "package_versions",
 ]
 
@@ -83,7 +84,8 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
-def _sha256(path: Path) -> str:
+def file_sha256(path: Path) -> str:
+    """SHA-256 of a file's bytes, read in chunks (policies and checkpoints are megabytes)."""
     digest = hashlib.sha256()
     with path.open("rb") as f:
         while chunk := f.read(_HASH_CHUNK):
@@ -394,11 +396,35 @@ class RunDir:
                 return path
         return None
 
-    def eval_is_stale(self) -> bool:
-        """Whether ``eval/summary.json`` exists but is older than the final policy (it evaluated an earlier one)."""
+    def final_policy_sha256(self) -> str | None:
+        """SHA-256 of :meth:`final_policy`, or None when the run has none."""
         final = self.final_policy()
-        summary = self.eval_summary
-        return summary.is_file() and final is not None and final.stat().st_mtime > summary.stat().st_mtime
+        return None if final is None else file_sha256(final)
+
+    def eval_is_stale(self) -> bool:
+        """Whether ``eval/summary.json`` exists but evaluated another policy than the final one.
+
+        By content, not file times: a git checkout gives every file the time it was checked out, so a committed
+        run's final policy may look newer than its evaluation. A summary records the SHA-256 of the policy it
+        evaluated (``model_sha256``). One written before that field existed is current when it names the
+        final policy and no later finish recorded a digest of a new one (run.json's ``final_sha256``, written
+        by every finish since).
+        """
+        if not self.eval_summary.is_file():
+            return False
+        digest = self.final_policy_sha256()
+        if digest is None:
+            return False
+        try:
+            summary = json.loads(self.eval_summary.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return True
+        if not isinstance(summary, dict):
+            return True
+        if "model_sha256" in summary:
+            return summary["model_sha256"] != digest
+        info = self._read_recorded()
+        return summary.get("model") != info.get("final_model") or info.get("final_sha256") is not None
 
     def rsl_rl_policy(self) -> Path:
         """The rsl-rl policy to load: ``final/model.pt``, else the newest ``.pt`` checkpoint.
@@ -444,7 +470,7 @@ class RunDir:
         hashes = {
             name: digest for name, digest in self._recorded_hashes().items() if (self.checkpoints / name).is_file()
         }
-        self.update_info(checkpoint_sha256=hashes | {path.name: _sha256(path) for path in files})
+        self.update_info(checkpoint_sha256=hashes | {path.name: file_sha256(path) for path in files})
 
     def _checkpoint_problem(self, step: int, path: Path) -> str | None:
         """Why the checkpoint cannot be loaded (None when it is intact)."""
@@ -455,7 +481,7 @@ class RunDir:
                 file = self.checkpoints / name
                 if not file.is_file():
                     return f"{name} is missing"
-                if _sha256(file) != digest:
+                if file_sha256(file) != digest:
                     return f"{name} does not match its SHA-256 in run.json (truncated or changed since written)"
             return None
         # No hash (an older bfc, or a kill between the file and run.json's update): the zip must at least be intact.

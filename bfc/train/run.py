@@ -136,6 +136,7 @@ def train(
                 status="finished",
                 timesteps_done=max(int(info.get("timesteps_done", 0)), timesteps),
                 final_model=str(final.relative_to(run.root)),
+                final_sha256=run.final_policy_sha256(),  # what a later evaluation is checked against
                 finished_at=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             )
     return run

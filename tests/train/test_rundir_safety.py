@@ -19,6 +19,7 @@ from typer.testing import CliRunner
 
 from bfc.cli import app
 from bfc.errors import BfcError
+from bfc.evaluate.evaluate import evaluate_run
 from bfc.experiment.jobs import PID_FILE
 from bfc.experiment.runs import read_run
 from bfc.store.atomic import durable_save
@@ -232,6 +233,38 @@ def test_a_finished_run_without_its_final_policy_reads_as_interrupted_and_resume
     assert record.state != "finished" and "interrupted" in record.detail
     train(spec, out=run.root, resume=True)  # the same command writes the final policy again
     assert run.final_model.is_file() and run.read_info()["status"] == "finished"
+
+
+def test_an_evaluation_is_stale_by_the_policy_it_evaluated_not_by_file_times(tmp_path, finished_run):
+    """A git checkout gives every file its checkout time; only a new final policy makes an evaluation stale."""
+    spec, run = _copy_run(finished_run, tmp_path)
+    summary = evaluate_run(run.root, episodes=1)
+    assert summary["model_sha256"] == hashlib.sha256(run.final_model.read_bytes()).hexdigest()
+    assert run.read_info()["final_sha256"] == summary["model_sha256"]
+    os.utime(run.final_model)  # the policy "newer" than its evaluation, as after a checkout
+    assert not run.eval_is_stale()
+    train(spec, out=run.root, timesteps=2 * TINY_TRAINER["timesteps"], resume=True)  # a longer run: a new policy
+    assert run.eval_is_stale()
+    assert read_run(run.root, "exponential", 0).eval_summary["model_sha256"] == run.read_info()["final_sha256"]
+    assert not run.eval_is_stale()  # read_run evaluated the new policy
+
+
+def test_an_evaluation_written_before_the_digest_existed_is_current_until_a_new_finish(tmp_path, finished_run):
+    spec, run = _copy_run(finished_run, tmp_path)
+    evaluate_run(run.root, episodes=1)
+    legacy = json.loads(run.eval_summary.read_text())
+    del legacy["model_sha256"]
+    run.eval_summary.write_text(json.dumps(legacy))
+    info = json.loads(run.info.read_text())
+    del info["final_sha256"]  # run.json as bfc wrote it before the digest existed
+    run.info.write_text(json.dumps(info))
+    os.utime(run.final_model)
+    assert not run.eval_is_stale()
+    run.eval_summary.write_text(json.dumps(legacy | {"model": "checkpoints/ckpt_128_steps.zip"}))
+    assert run.eval_is_stale()  # it evaluated a checkpoint, not the final policy
+    run.eval_summary.write_text(json.dumps(legacy))
+    train(spec, out=run.root, timesteps=2 * TINY_TRAINER["timesteps"], resume=True)
+    assert run.eval_is_stale()  # the finish recorded the digest of a policy the old summary never saw
 
 
 # --------------------------------------------------------------------------------------------- disk full
