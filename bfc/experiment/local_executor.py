@@ -246,13 +246,22 @@ class LocalExecutor(Executor):
         children are stopped and no other one starts.
 
         Yields:
-            One result per job, in the order the jobs end.
+            One result per job: first those of the jobs whose runs were already done (only checked, in seconds),
+            in the order given, then the others in the order they end. So a rerun of a finished comparison
+            reports its runs in the same order every time, and a committed log of it does not change.
         """
         self._children = children = _Children()
         pool = ThreadPoolExecutor(max_workers=self.jobs)
+        done = [_already_done(job) for job in jobs]
         try:
-            futures = [pool.submit(self._one, job, retries, children) for job in jobs]
-            for future in as_completed(futures):
+            # Submitted first, so the pool checks them before any training takes a worker.
+            checks = [pool.submit(self._one, job, retries, children) for job, d in zip(jobs, done, strict=True) if d]
+            trainings = [
+                pool.submit(self._one, job, retries, children) for job, d in zip(jobs, done, strict=True) if not d
+            ]
+            for future in checks:
+                yield future.result()
+            for future in as_completed(trainings):
                 yield future.result()
         finally:
             pool.shutdown(wait=False, cancel_futures=True)  # jobs not started yet never start

@@ -42,3 +42,17 @@ def test_rerunning_a_finished_sweep_writes_nothing_into_its_runs(tmp_path: Path)
     assert any(name.endswith("seed_0/train.log") for name in before)
     sweep(spec, out, ["delta.a=1"], seeds=[0], episodes=1)
     assert _run_files(out) == before
+
+
+def test_a_rerun_reports_finished_runs_first_in_plan_order(tmp_path: Path) -> None:
+    """Finished runs are only checked, so their lines come first and in plan order: a committed log stays put."""
+    spec = spec_with_trainer(tmp_path, CARTPOLE, TINY_TRAINER)
+    out = tmp_path / "cmp"
+    compare(spec, out, seeds=[0, 2], variants=["vanilla"], jobs=2, report=False)
+    lines: list[str] = []
+    compare(spec, out, seeds=[0, 1, 2], variants=["vanilla"], jobs=2, report=False, progress=lines.append)
+    assert lines == ["vanilla/seed_0: finished", "vanilla/seed_2: finished", "vanilla/seed_1: finished"]
+    for _ in range(2):
+        lines.clear()
+        compare(spec, out, seeds=[0, 1, 2], variants=["vanilla"], jobs=2, report=False, progress=lines.append)
+        assert lines == [f"vanilla/seed_{k}: finished" for k in range(3)]
