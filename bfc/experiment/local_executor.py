@@ -252,16 +252,16 @@ class LocalExecutor(Executor):
         """
         self._children = children = _Children()
         pool = ThreadPoolExecutor(max_workers=self.jobs)
-        done = [_already_done(job) for job in jobs]
+        finished: list[Job] = []
+        unfinished: list[Job] = []
+        for job in jobs:
+            (finished if _already_done(job) else unfinished).append(job)
         try:
-            # Submitted first, so the pool checks them before any training takes a worker.
-            checks = [pool.submit(self._one, job, retries, children) for job, d in zip(jobs, done, strict=True) if d]
-            trainings = [
-                pool.submit(self._one, job, retries, children) for job, d in zip(jobs, done, strict=True) if not d
-            ]
-            for future in checks:
+            # The finished ones submitted first, so the pool checks them before any training takes a worker.
+            futures = [pool.submit(self._one, job, retries, children) for job in finished + unfinished]
+            for future in futures[: len(finished)]:
                 yield future.result()
-            for future in as_completed(trainings):
+            for future in as_completed(futures[len(finished) :]):
                 yield future.result()
         finally:
             pool.shutdown(wait=False, cancel_futures=True)  # jobs not started yet never start

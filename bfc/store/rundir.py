@@ -410,10 +410,8 @@ class RunDir:
         final policy and no later finish recorded a digest of a new one (run.json's ``final_sha256``, written
         by every finish since).
         """
-        if not self.eval_summary.is_file():
-            return False
-        digest = self.final_policy_sha256()
-        if digest is None:
+        final = self.final_policy()
+        if not self.eval_summary.is_file() or final is None:
             return False
         try:
             summary = json.loads(self.eval_summary.read_text(encoding="utf-8"))
@@ -421,8 +419,8 @@ class RunDir:
             return True
         if not isinstance(summary, dict):
             return True
-        if "model_sha256" in summary:
-            return summary["model_sha256"] != digest
+        if "model_sha256" in summary:  # the policy is hashed only here: a legacy summary needs no digest
+            return summary["model_sha256"] != file_sha256(final)
         info = self._read_recorded()
         return summary.get("model") != info.get("final_model") or info.get("final_sha256") is not None
 
