@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -15,6 +16,7 @@ import bfc.envs  # noqa: F401 - registers the walkers
 from bfc.compiler.env_info import describe_gym_env, probe_env
 from bfc.envs.batched import BatchedEnv
 from bfc.envs.registry import batched_env_ids, make_batched_env
+from bfc.envs.walkers.spec import gym_defaults
 from bfc.errors import BfcSpecError
 from bfc.spec.models import EnvSpec
 
@@ -126,6 +128,29 @@ def test_clip_actions_clips_to_ctrlrange_before_the_control_cost() -> None:
     big = torch.full((2, 6), 3.0)
     assert float(clipped.step(big).log["reward/ctrl"][0]) == pytest.approx(-0.1 * 6 * 1.0)
     assert float(raw.step(big).log["reward/ctrl"][0]) == pytest.approx(-0.1 * 6 * 9.0)  # Gymnasium's: unclipped
+
+
+@pytest.mark.parametrize("gym_id", WALKERS)
+def test_the_model_is_bit_identical_to_gymnasiums_without_the_deprecated_settotalmass(gym_id: str) -> None:
+    # half_cheetah.xml sets settotalmass, which MuJoCo 4 deprecates: bfc applies it after compiling instead.
+    # Every numeric field must equal Gymnasium's own compile (which still uses the attribute), or the physics
+    # behind the committed results would change.
+    xml = ASSETS / gym_defaults(gym_id.removesuffix("-v5"))["xml_file"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no deprecation warning from bfc's compile
+        ours = _make(gym_id).model
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        gyms = mujoco.MjModel.from_xml_path(str(xml))
+    differ = [
+        name
+        for name in dir(gyms)
+        if not name.startswith("_")
+        and isinstance(expected := getattr(gyms, name), np.ndarray)
+        and expected.dtype.kind in "fiu"
+        and not np.array_equal(expected, getattr(ours, name), equal_nan=True)
+    ]
+    assert differ == []
 
 
 def test_xml_file_with_the_same_layout_is_accepted(tmp_path: Path) -> None:

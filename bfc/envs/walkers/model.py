@@ -29,7 +29,20 @@ def layout_of(model: mujoco.MjModel) -> dict[str, tuple]:
 
 
 def _compile(path: Path) -> mujoco.MjModel:
-    return load_spec(path).compile()
+    """Compile the MJCF file at ``path``, applying a ``settotalmass`` compiler attribute after compiling.
+
+    MuJoCo 4 deprecates that attribute (Gymnasium's half_cheetah.xml sets 14 kg) in favour of mj_setTotalmass and
+    mj_setConst on the compiled model. Done so, every numeric field of the model is bit-identical to what the
+    deprecated attribute gives (tests/envs/test_walkers.py), so runs trained before the change stand.
+    """
+    spec = load_spec(path)
+    total_mass = spec.compiler.settotalmass
+    spec.compiler.settotalmass = -1.0  # MuJoCo's "unset"
+    model = spec.compile()
+    if total_mass > 0:
+        mujoco.mj_setTotalmass(model, total_mass)
+        mujoco.mj_setConst(model, mujoco.MjData(model))  # the constants that depend on the masses
+    return model
 
 
 def load_walker_model(spec: WalkerSpec, xml_file: Path) -> mujoco.MjModel:
