@@ -4,7 +4,7 @@
 # committed, so a run stopped by the end of a session is trained again by the next one unless its machine
 # kept them. Each command's output goes to results/<name>.compare.log.
 #
-#   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] bash results/queue.sh [SNAPSHOT_DIR]
+#   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] [QUEUE_SKIP_FINISHED=1] bash results/queue.sh [SNAPSHOT_DIR]
 #
 # QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min"; a clock time already past today means tomorrow's) is
 # when the machine will be gone. An item whose estimate (the minutes after its name, on a quiet 2-core machine, for
@@ -13,6 +13,10 @@
 # throw away.
 # An item whose runs have all finished (`bfc compare/sweep ... --pending` prints nothing) is never skipped: it
 # only rewrites its report, and skipping it would skip every later item with its --out.
+# QUEUE_SKIP_FINISHED=1 leaves such an item out altogether (its committed report stands, and the later items with
+# its --out still run): the 30-odd finished items otherwise take about 11 minutes of each session to re-check
+# every run and redraw every report, against some 10 s each for `--pending`. Leave it unset after a change to
+# the reports' code, so that every report is redrawn.
 # QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
 # seed 1 ran at 5-7 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
 # nothing else running), so time one iteration of a running item against its estimate and pass the ratio.
@@ -57,7 +61,17 @@ if ! [[ "$slowdown" =~ ^[0-9]*\.?[0-9]+$ ]] || ! awk -v f="$slowdown" 'BEGIN { e
   echo "queue.sh: QUEUE_SLOWDOWN='$slowdown' is not a positive number; give e.g. QUEUE_SLOWDOWN=1.8" >&2
   exit 2
 fi
+case "${QUEUE_SKIP_FINISHED:-0}" in
+  0 | 1) ;;
+  *) echo "queue.sh: QUEUE_SKIP_FINISHED='$QUEUE_SKIP_FINISHED' is neither 0 nor 1; give QUEUE_SKIP_FINISHED=1 to skip finished items" >&2
+     exit 2;;
+esac
 skipped_outs=" "
+
+_finished() {  # _finished BFC-ARGS...: whether `--pending` says every run is done (a failing check: not done)
+  local left
+  left=$(cd "$snap" && PYTHONPATH="$snap" "$py" -m bfc.cli "$@" --pending 2>/dev/null) && [ -z "$left" ]
+}
 
 run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
   local name=$1 minutes
@@ -72,12 +86,15 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     echo "== $(date -Is) skip $name: it builds on a skipped item with the same --out"
     return
   fi
+  if [ "${QUEUE_SKIP_FINISHED:-0}" = 1 ] && _finished "$@"; then
+    echo "== $(date -Is) skip $name: every run has finished (QUEUE_SKIP_FINISHED=1 keeps its report as it is)"
+    return
+  fi
   if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
     # An item whose runs have all finished only rewrites its report, so the deadline does not apply to it (nor,
     # through skipped_outs, to the later items that build on it). A failing check (e.g. a snapshot older than
     # --pending) counts as "runs left".
-    local left
-    if left=$(cd "$snap" && PYTHONPATH="$snap" "$py" -m bfc.cli "$@" --pending 2>/dev/null) && [ -z "$left" ]; then
+    if _finished "$@"; then
       echo "== $(date -Is) $name: every run has finished, so it runs despite the deadline (it only reports)"
     else
       echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"

@@ -117,11 +117,12 @@ echo "$@" >> "$QUEUE_CALLS"
 
 
 def _run_queue(
-    tmp_path: Path, until: str, slowdown: str | None = None, done: str | None = None
+    tmp_path: Path, until: str, slowdown: str | None = None, done: str | None = None, skip_finished: str | None = None
 ) -> subprocess.CompletedProcess[str]:
     """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training.
 
     ``done``: the file of command-line fragments whose items the stub's ``--pending`` calls finished, or "fail".
+    ``skip_finished``: the value of ``QUEUE_SKIP_FINISHED`` (unset when None).
     """
     repo = tmp_path / "repo"
     (repo / "results").mkdir(parents=True)
@@ -134,6 +135,9 @@ def _run_queue(
     env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls"),
                         "QUEUE_DONE": done or ""}  # fmt: skip
     env.pop("QUEUE_SLOWDOWN", None)
+    env.pop("QUEUE_SKIP_FINISHED", None)
+    if skip_finished is not None:
+        env["QUEUE_SKIP_FINISHED"] = skip_finished
     if slowdown is not None:
         env["QUEUE_SLOWDOWN"] = slowdown
     return subprocess.run(["bash", str(QUEUE), str(snapshot)], env=env, capture_output=True, text=True, timeout=60)
@@ -236,3 +240,28 @@ def test_a_finished_item_runs_past_the_deadline_and_does_not_skip_what_builds_on
     failing = _run_queue(tmp_path / "failing", "+100 min", done="fail")  # e.g. a snapshot without --pending
     assert failing.returncode == 0, failing.stderr
     assert re.findall(r"start ([a-z0-9.-]+) ", failing.stdout) == _expected_starts(100, 1.0)
+
+
+def test_skip_finished_leaves_out_finished_items_and_runs_what_builds_on_them(tmp_path: Path) -> None:
+    # go1-jump-seed0 is finished: with QUEUE_SKIP_FINISHED=1 it is not run at all (no report rewrite), and
+    # go1-jump-seed1, with the same --out and runs left, still starts. Without a deadline every other item starts.
+    done = tmp_path / "done"
+    done.write_text(_fragment("go1-jump-seed0") + "\n", encoding="utf-8")
+    far = (datetime.datetime.now() - datetime.timedelta(minutes=2)).strftime("%H:%M")  # about a day away
+    ran = _run_queue(tmp_path / "skip", far, done=str(done), skip_finished="1")
+    assert ran.returncode == 0, ran.stderr
+    assert "skip go1-jump-seed0: every run has finished" in ran.stdout
+    started = re.findall(r"start ([a-z0-9.-]+) ", ran.stdout)
+    assert started == [name for name, _, _ in _items() if name != "go1-jump-seed0"]
+
+    default = _run_queue(tmp_path / "default", far, done=str(done))  # unset: the finished item redraws its report
+    assert re.findall(r"start ([a-z0-9.-]+) ", default.stdout) == [name for name, _, _ in _items()]
+
+    failing = _run_queue(tmp_path / "failing", far, done="fail", skip_finished="1")  # a failed check: not finished
+    assert re.findall(r"start ([a-z0-9.-]+) ", failing.stdout) == [name for name, _, _ in _items()]
+
+
+@pytest.mark.parametrize("value", ["yes", "2", "true"])
+def test_an_unreadable_skip_finished_is_refused(tmp_path: Path, value: str) -> None:
+    done = _run_queue(tmp_path, "+60 min", skip_finished=value)
+    assert done.returncode == 2 and "QUEUE_SKIP_FINISHED" in done.stderr and not (tmp_path / "calls").exists()
