@@ -157,9 +157,13 @@ def test_xml_file_with_the_same_layout_is_accepted(tmp_path: Path) -> None:
     spec = mujoco.MjSpec.from_file(str(ASSETS / "half_cheetah.xml"))
     spec.actuators[0].gear[0] = 200.0  # same joints, bodies and actuators
     stronger = tmp_path / "stronger_cheetah.xml"
-    stronger.write_text(spec.to_xml(), encoding="utf-8")
+    with warnings.catch_warnings():
+        # to_xml compiles the spec, deprecated settotalmass and all (MuJoCo warns), and writes the scaled masses
+        warnings.simplefilter("ignore")
+        stronger.write_text(spec.to_xml(), encoding="utf-8")
     env = _make("HalfCheetah-v5", xml_file=str(stronger))
     assert env.num_obs == 17 and env.model.actuator_gear[0, 0] == 200.0
+    assert env.model.body_mass.sum() == pytest.approx(14.0)  # the masses of Gymnasium's compile
 
 
 def test_xml_file_with_another_layout_is_an_error_naming_the_kwarg() -> None:
