@@ -14,7 +14,7 @@
 # An item whose runs have all finished (`bfc compare/sweep ... --pending` prints nothing) is never skipped: it
 # only rewrites its report, and skipping it would skip every later item with its --out.
 # QUEUE_SKIP_FINISHED=1 leaves such an item out altogether (its committed report stands, and the later items with
-# its --out still run): the 30-odd finished items otherwise take about 11 minutes of each session to re-check
+# its --out still run): the 22 finished items took 11 minutes at the start of the 2026-12-18 session to re-check
 # every run and redraw every report, against some 10 s each for `--pending`. Leave it unset after a change to
 # the reports' code, so that every report is redrawn.
 # QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
