@@ -86,15 +86,19 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     echo "== $(date -Is) skip $name: it builds on a skipped item with the same --out"
     return
   fi
-  if [ "${QUEUE_SKIP_FINISHED:-0}" = 1 ] && _finished "$@"; then
-    echo "== $(date -Is) skip $name: every run has finished (QUEUE_SKIP_FINISHED=1 keeps its report as it is)"
-    return
+  local checked=""  # "no" once `--pending` said runs are left, so the deadline check below does not ask again
+  if [ "${QUEUE_SKIP_FINISHED:-0}" = 1 ]; then
+    if _finished "$@"; then
+      echo "== $(date -Is) skip $name: every run has finished (QUEUE_SKIP_FINISHED=1 keeps its report as it is)"
+      return
+    fi
+    checked=no
   fi
   if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
     # An item whose runs have all finished only rewrites its report, so the deadline does not apply to it (nor,
     # through skipped_outs, to the later items that build on it). A failing check (e.g. a snapshot older than
     # --pending) counts as "runs left".
-    if _finished "$@"; then
+    if [ "$checked" != no ] && _finished "$@"; then
       echo "== $(date -Is) $name: every run has finished, so it runs despite the deadline (it only reports)"
     else
       echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"
