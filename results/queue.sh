@@ -19,7 +19,8 @@
 # the reports' code, so that every report is redrawn.
 # QUEUE_SLOWDOWN (default 1) multiplies every estimate: this machine's speed changes between sessions (angle
 # seed 1 ran at 5-7 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
-# nothing else running), so time one iteration of a running item against its estimate and pass the ratio.
+# nothing else running), so time one iteration of a running item against its estimate and pass the ratio. Each
+# item's `end` line gives its wall time as a multiple of its (unscaled) estimate: the factor the last session measured.
 #
 # It trains from a snapshot of the committed code (git archive HEAD into SNAPSHOT_DIR, default
 # /tmp/bfc-queue-snapshot, made once), so editing bfc/ while it runs does not change a batch half-way.
@@ -74,7 +75,7 @@ _finished() {  # _finished BFC-ARGS...: whether `--pending` says every run is do
 }
 
 run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
-  local name=$1 minutes
+  local name=$1 nominal=$2 minutes
   minutes=$(awk -v m="$2" -v f="$slowdown" 'BEGIN { x = m * f; c = int(x); if (c < x) c++; print c }')  # ceil
   shift 2
   local out_dir="" prev=""
@@ -107,9 +108,14 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     fi
   fi
   echo "== $(date -Is) start $name (about $minutes min)"
+  local started
+  started=$(date +%s)
   (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@") > "$repo/results/$name.compare.log" 2>&1
   local rc=$?  # before the echo: its $(date) would reset $?
-  echo "== $(date -Is) end $name (exit $rc)"
+  # The ratio to the quiet-machine estimate is what the next session's QUEUE_SLOWDOWN wants (for an item trained
+  # from scratch; one that resumed from checkpoints reads low).
+  awk -v now="$(date -Is)" -v name="$name" -v rc="$rc" -v s=$(($(date +%s) - started)) -v m="$nominal" \
+    'BEGIN { printf "== %s end %s (exit %d) after %d min, %.2f x its quiet-machine estimate of %d min\n", now, name, rc, s / 60, s / 60 / m, m }'
 }
 
 # Every --out goes through the snapshot's results/, a link to the checkout's: the commands then name their output

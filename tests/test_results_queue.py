@@ -10,6 +10,7 @@ import math
 import os
 import re
 import shlex
+import shutil
 import stat
 import subprocess
 from pathlib import Path
@@ -117,12 +118,18 @@ echo "$@" >> "$QUEUE_CALLS"
 
 
 def _run_queue(
-    tmp_path: Path, until: str, slowdown: str | None = None, done: str | None = None, skip_finished: str | None = None
+    tmp_path: Path,
+    until: str,
+    slowdown: str | None = None,
+    done: str | None = None,
+    skip_finished: str | None = None,
+    bin_dir: Path | None = None,
 ) -> subprocess.CompletedProcess[str]:
     """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training.
 
     ``done``: the file of command-line fragments whose items the stub's ``--pending`` calls finished, or "fail".
     ``skip_finished``: the value of ``QUEUE_SKIP_FINISHED`` (unset when None).
+    ``bin_dir``: a directory put first on ``PATH`` (stub commands).
     """
     repo = tmp_path / "repo"
     (repo / "results").mkdir(parents=True)
@@ -140,6 +147,8 @@ def _run_queue(
         env["QUEUE_SKIP_FINISHED"] = skip_finished
     if slowdown is not None:
         env["QUEUE_SLOWDOWN"] = slowdown
+    if bin_dir is not None:
+        env["PATH"] = f"{bin_dir}{os.pathsep}{env['PATH']}"
     return subprocess.run(["bash", str(QUEUE), str(snapshot)], env=env, capture_output=True, text=True, timeout=60)
 
 
@@ -207,6 +216,30 @@ def test_a_slowdown_scales_every_estimate(tmp_path: Path) -> None:
     assert started == _expected_starts(100, 1.8)
     assert started != _expected_starts(100, 1.0)  # the factor changed what runs
     assert "start halfcheetah-screen-vanilla (about 45 min)" in done.stdout  # 25 min x 1.8, shown as scaled
+
+
+def test_each_end_says_how_long_the_item_took_against_its_estimate(tmp_path: Path) -> None:
+    # A stub `date` whose `+%s` clock moves 10 minutes a call (every other form is the real date): each item reads
+    # the clock three times (deadline check, start, end), so each takes 10 minutes by it.
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    real_date = shutil.which("date")
+    (bin_dir / "date").write_text(
+        "#!/bin/sh\n"
+        f'[ "$*" = "+%s" ] || exec {real_date} "$@"\n'
+        f"clock={tmp_path / 'clock'}\n"
+        f'[ -f "$clock" ] || {real_date} +%s > "$clock"\n'
+        'now=$(( $(cat "$clock") + 600 )); echo "$now" > "$clock"; echo "$now"\n'
+    )
+    (bin_dir / "date").chmod(0o755)
+    done = _run_queue(tmp_path, "+100000 min", slowdown="1.8", bin_dir=bin_dir)
+    assert done.returncode == 0, done.stderr
+    ends = re.findall(
+        r"end ([a-z0-9.-]+) \(exit 0\) after 10 min, ([0-9.]+) x its quiet-machine estimate of (\d+) min", done.stdout
+    )
+    assert [name for name, _, _ in ends] == [name for name, _, _ in _items()]
+    for (_, ratio, estimate), (_, minutes, _) in zip(ends, _items(), strict=True):
+        assert int(estimate) == minutes and float(ratio) == pytest.approx(10 / minutes, abs=0.005)  # not the 1.8x
 
 
 @pytest.mark.parametrize("slowdown", ["0", "-1", "fast", "1.5x"])
