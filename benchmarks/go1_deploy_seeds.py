@@ -10,6 +10,9 @@ whose deploy tracks both commands within the issue's 0.15 m/s (mean |v_x - c_x| 
 no trip, the one with the lowest mean tracking error over the two commands. Prints a markdown table of every
 seed and the choice per variant; writes both to ``OUT/seeds.md`` and ``OUT/choice.json``.
 
+A seed whose summaries are already in ``OUT`` is not deployed again (the sim deploy is deterministic: a rerun
+of seeds 0-2 reproduced every summary but its timing and scratch path); ``--redeploy`` deploys every seed.
+
 Run: ``python benchmarks/go1_deploy_seeds.py results/go1/velocity-cpu results/go1/deploy-sim/seeds``
 (about 10 s per deploy on a quiet 2-core machine).
 """
@@ -53,6 +56,14 @@ def deploy_seed(run: Path, out: Path, scratch: Path) -> dict[float, dict]:
     return summaries
 
 
+def deployed_summaries(out: Path) -> dict[float, dict] | None:
+    """``{command: summary.json}`` of an earlier deploy of this seed into ``out``, or None if any is missing."""
+    paths = {command: out / f"vx{command}" / "summary.json" for command in COMMANDS}
+    if not all(path.is_file() for path in paths.values()):
+        return None
+    return {command: json.loads(path.read_text()) for command, path in paths.items()}
+
+
 def qualifies(summaries: dict[float, dict]) -> bool:
     """Tracks every command within :data:`TOLERANCE` (v_x alone) and never trips."""
     return all(s["tracking_error_vx"] <= TOLERANCE and s["trip"] is None for s in summaries.values())
@@ -92,14 +103,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("compare", type=Path, help="A bfc compare directory of Go1 velocity runs.")
     parser.add_argument("out", type=Path, help="Where each seed's deploy summaries go.")
+    parser.add_argument("--redeploy", action="store_true", help="Deploy every seed, even those already in OUT.")
     args = parser.parse_args()
     results: dict[str, dict[int, dict[float, dict]]] = {}
     for final in sorted(args.compare.glob("*/seed_*/final/model.pt")):
         run = final.parents[1]
         variant, seed = run.parent.name, int(run.name.removeprefix("seed_"))
-        with tempfile.TemporaryDirectory() as scratch:
-            results.setdefault(variant, {})[seed] = deploy_seed(run, args.out / variant / run.name, Path(scratch))
-        print(f"deployed {run}", flush=True)
+        out = args.out / variant / run.name
+        summaries = None if args.redeploy else deployed_summaries(out)
+        if summaries is None:
+            with tempfile.TemporaryDirectory() as scratch:
+                summaries = deploy_seed(run, out, Path(scratch))
+            print(f"deployed {run}", flush=True)
+        else:
+            print(f"kept the earlier deploy of {run} ({out})", flush=True)
+        results.setdefault(variant, {})[seed] = summaries
     choice = {variant: choose(seeds) for variant, seeds in results.items()}
     text = table(results) + "\n\nChosen bundle per variant (None: no seed qualifies): " + json.dumps(choice)
     (args.out / "seeds.md").write_text(text + "\n")
