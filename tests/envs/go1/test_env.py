@@ -192,6 +192,20 @@ def test_seeding_repeats_and_differs():
     assert not torch.equal(rollout(3), rollout(4))
 
 
+def test_the_physics_thread_count_changes_nothing_but_speed():
+    # benchmarks/go1_jobs_threads.py times runs at nthread 1 against the default: that is a fair comparison only
+    # if every env steps the same either way (each has its own MjData, whichever thread steps it).
+    def rollout(nthread: int) -> torch.Tensor:
+        env = Go1VelocityEnv(num_envs=5, domain_rand=True, nthread=nthread)
+        assert env.physics.nthread == nthread
+        actions = torch.randn(20, 5, 12, generator=torch.Generator().manual_seed(0))
+        obs = [env.reset(seed=1)] + [env.step(a).obs for a in actions]
+        env.close()
+        return torch.stack(obs)
+
+    assert torch.equal(rollout(1), rollout(3))
+
+
 @pytest.mark.parametrize(("cls", "slot"), [(Go1AngleEnv, (-0.3, 0.3)), (Go1JumpEnv, (0.27, 0.45))])
 def test_angle_and_jump_envs_step_with_their_commands(cls, slot):
     env = cls(num_envs=4, domain_rand=False)
