@@ -9,10 +9,11 @@ iterations after one of warm-up. It prints the mean PPO iteration time (rsl-rl's
 and update) and each setting's ratio to the default, measured side by side in one run. The physics results do
 not depend on the thread count (every env is stepped on its own ``MjData``), so this is a speed knob only.
 
-    .venv/bin/python benchmarks/go1_jobs_threads.py                     # default and 1, 2 jobs, 8 iterations
+    .venv/bin/python benchmarks/go1_jobs_threads.py                     # default and 1, 2 jobs, 8 iterations, 2 rounds
     .venv/bin/python benchmarks/go1_jobs_threads.py --iterations 3      # a quicker look
 
-Run it on an otherwise idle machine: anything else running skews the ratio. About 3 minutes at 8 iterations.
+Run it on an otherwise idle machine: anything else running skews the ratio. A round of 8 iterations took 3 min
+on a day this machine ran 9-10 s an iteration.
 """
 
 from __future__ import annotations
@@ -92,19 +93,30 @@ def main() -> None:
     parser.add_argument("--threads", default="default,1", help="Comma-separated nthread values; 'default' = unset.")
     parser.add_argument("--jobs", type=int, default=2, help="Trainings at once (bfc compare --jobs).")
     parser.add_argument("--iterations", type=int, default=8, help="PPO iterations timed per run, after one.")
+    parser.add_argument("--rounds", type=int, default=2, help="Interleaved rounds over the settings (medians).")
     args = parser.parse_args()
-    settings = args.threads.split(",")
-    results = {}
+    settings = list(dict.fromkeys(args.threads.split(",")))
+    times: dict[str, list[float]] = {threads: [] for threads in settings}
+    walls: dict[str, list[float]] = {threads: [] for threads in settings}
     with tempfile.TemporaryDirectory() as scratch:
-        for threads in settings:
-            results[threads] = time_setting(args.spec, threads, args.jobs, args.iterations, Path(scratch))
-            print(f"threads={threads}: {results[threads][0]:.2f} s an iteration", flush=True)
-    reference = results[settings[0]][0]
-    print(f"\n{args.jobs} trainings of {args.spec.name} at once, {args.iterations} iterations each after one")
+        for round_ in range(args.rounds):  # interleaved, so a drift in the machine's speed hits every setting
+            for threads in settings:
+                where = Path(scratch) / f"round-{round_}"
+                where.mkdir(exist_ok=True)
+                mean, wall = time_setting(args.spec, threads, args.jobs, args.iterations, where)
+                times[threads].append(mean)
+                walls[threads].append(wall)
+                print(f"round {round_}, threads={threads}: {mean:.2f} s an iteration", flush=True)
+    reference = statistics.median(times[settings[0]])
+    print(
+        f"\n{args.jobs} trainings of {args.spec.name} at once, {args.iterations} iterations each after one, "
+        f"median of {args.rounds} interleaved rounds"
+    )
     print("| nthread per run | mean iteration time (s) | batch wall time (s) | ratio to the first |")
     print("|---|---|---|---|")
-    for threads, (mean, wall) in results.items():
-        print(f"| {threads} | {mean:.2f} | {wall:.0f} | {mean / reference:.2f} |")
+    for threads in settings:
+        mean = statistics.median(times[threads])
+        print(f"| {threads} | {mean:.2f} | {statistics.median(walls[threads]):.0f} | {mean / reference:.2f} |")
 
 
 if __name__ == "__main__":
