@@ -10,8 +10,9 @@ whose deploy tracks both commands within the issue's 0.15 m/s (mean |v_x - c_x| 
 no trip, the one with the lowest mean tracking error over the two commands. Prints a markdown table of every
 seed and the choice per variant; writes both to ``OUT/seeds.md`` and ``OUT/choice.json``.
 
-A seed whose summaries are already in ``OUT`` is not deployed again (the sim deploy is deterministic: a rerun
-of seeds 0-2 reproduced every summary but its timing and scratch path); ``--redeploy`` deploys every seed.
+A seed whose summaries are already in ``OUT`` and newer than its final policy is not deployed again (the sim
+deploy is deterministic: a rerun of seeds 0-2 reproduced every summary but its timing and scratch path);
+``--redeploy`` deploys every seed.
 
 Run: ``python benchmarks/go1_deploy_seeds.py results/go1/velocity-cpu results/go1/deploy-sim/seeds``
 (about 10 s per deploy on a quiet 2-core machine).
@@ -56,10 +57,14 @@ def deploy_seed(run: Path, out: Path, scratch: Path) -> dict[float, dict]:
     return summaries
 
 
-def deployed_summaries(out: Path) -> dict[float, dict] | None:
-    """``{command: summary.json}`` of an earlier deploy of this seed into ``out``, or None if any is missing."""
+def deployed_summaries(out: Path, model: Path) -> dict[float, dict] | None:
+    """``{command: summary.json}`` of an earlier deploy of this seed into ``out``, or None.
+
+    None if any summary is missing or older than the run's final ``model`` (trained again since, as ``make``
+    would judge it).
+    """
     paths = {command: out / f"vx{command}" / "summary.json" for command in COMMANDS}
-    if not all(path.is_file() for path in paths.values()):
+    if not all(path.is_file() and path.stat().st_mtime >= model.stat().st_mtime for path in paths.values()):
         return None
     return {command: json.loads(path.read_text()) for command, path in paths.items()}
 
@@ -110,7 +115,7 @@ def main() -> None:
         run = final.parents[1]
         variant, seed = run.parent.name, int(run.name.removeprefix("seed_"))
         out = args.out / variant / run.name
-        summaries = None if args.redeploy else deployed_summaries(out)
+        summaries = None if args.redeploy else deployed_summaries(out, final)
         if summaries is None:
             with tempfile.TemporaryDirectory() as scratch:
                 summaries = deploy_seed(run, out, Path(scratch))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -35,6 +36,7 @@ def dirs(tmp_path: Path) -> tuple[Path, Path]:
         final = compare / seed_dir.parent.name / seed_dir.name / "final" / "model.pt"
         final.parent.mkdir(parents=True)
         final.touch()
+        os.utime(final, (0, 0))  # trained long before its deploy
     return compare, out
 
 
@@ -59,7 +61,8 @@ def test_seeds_already_deployed_are_kept_and_redraw_the_committed_table(
     compare, out = dirs
     module = _module()
     (out / "vanilla" / "seed_3" / "vx1.0" / "summary.json").unlink()  # one command missing: that seed is redone
-    assert _main(module, monkeypatch, str(compare), str(out)) == ["vanilla/seed_3"]
+    (compare / "exponential" / "seed_2" / "final" / "model.pt").touch()  # trained again after its deploy: redone
+    assert _main(module, monkeypatch, str(compare), str(out)) == ["exponential/seed_2", "vanilla/seed_3"]
     assert (out / "seeds.md").read_text() == (SEEDS / "seeds.md").read_text()
     assert json.loads((out / "choice.json").read_text()) == json.loads((SEEDS / "choice.json").read_text())
 
