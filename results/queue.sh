@@ -10,7 +10,8 @@
 # when the machine will be gone. An item whose estimate (the minutes after its name, on a quiet 2-core machine, for
 # the whole item) would end after it is skipped, and so is every later item with the same --out (it builds on the
 # skipped one); shorter items further down still run. So the cores are not spent on runs that a session's end would
-# throw away.
+# throw away. An item stopped part-way (a session ended in it) resumes from its runs' checkpoints, so where
+# `--pending` is asked (below) its estimate is cut to the largest part of its steps a run has left.
 # An item whose runs have all finished (`bfc compare/sweep ... --pending` prints nothing) is never skipped: it
 # only rewrites its report, and skipping it would skip every later item with its --out.
 # QUEUE_SKIP_FINISHED=1 leaves such an item out altogether (its committed report stands, and the later items with
@@ -69,14 +70,26 @@ case "${QUEUE_SKIP_FINISHED:-0}" in
 esac
 skipped_outs=" "
 
-_finished() {  # _finished BFC-ARGS...: whether `--pending` says every run is done (a failing check: not done)
-  local left
-  left=$(cd "$snap" && PYTHONPATH="$snap" "$py" -m bfc.cli "$@" --pending 2>/dev/null) && [ -z "$left" ]
+_pending() {  # _pending BFC-ARGS...: print what `--pending` says is left (nothing: every run done); fails if it fails
+  (cd "$snap" && PYTHONPATH="$snap" "$py" -m bfc.cli "$@" --pending 2>/dev/null)
+}
+
+_part_left() {  # _part_left PENDING-LINES: the largest part of its steps a pending run has left (0-1; 1 if unknown)
+  # A line reads "<variant>/seed_<k>: interrupted, 3686400 of 14745600 steps" (the steps of its last checkpoint,
+  # where a resume starts) or "...: missing". An item's runs train side by side, so its slowest run sets its time.
+  printf '%s\n' "$1" | awk '
+    / of [0-9]+ steps$/ { total = $(NF - 1); f = total > 0 ? 1 - $(NF - 3) / total : 1; if (f > m) m = f; next }
+    NF { m = 1 }
+    END { if (m > 1) m = 1; printf "%.4f\n", m }'
+}
+
+_ceil_minutes() {  # _ceil_minutes M F: ceil(M x F)
+  awk -v m="$1" -v f="$2" 'BEGIN { x = m * f; c = int(x); if (c < x) c++; print c }'
 }
 
 run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
-  local name=$1 nominal=$2 minutes
-  minutes=$(awk -v m="$2" -v f="$slowdown" 'BEGIN { x = m * f; c = int(x); if (c < x) c++; print c }')  # ceil
+  local name=$1 quiet=$2 minutes part=1 left asked=no
+  minutes=$(_ceil_minutes "$quiet" "$slowdown")
   shift 2
   local out_dir="" prev=""
   for arg in "$@"; do
@@ -87,35 +100,46 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     echo "== $(date -Is) skip $name: it builds on a skipped item with the same --out"
     return
   fi
-  local checked=""  # "no" once `--pending` said runs are left, so the deadline check below does not ask again
-  if [ "${QUEUE_SKIP_FINISHED:-0}" = 1 ]; then
-    if _finished "$@"; then
+  # `--pending` (some seconds an item) is asked only where its answer changes something: with
+  # QUEUE_SKIP_FINISHED=1, and where a deadline would skip the item at its whole estimate. A failing check (e.g. a
+  # snapshot older than --pending) counts as every run left.
+  if [ "${QUEUE_SKIP_FINISHED:-0}" = 1 ] || { [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; }; then
+    asked=yes
+    left=$(_pending "$@") || left="(the --pending check failed)"
+  fi
+  if [ "$asked" = yes ] && [ -z "$left" ]; then
+    if [ "${QUEUE_SKIP_FINISHED:-0}" = 1 ]; then
       echo "== $(date -Is) skip $name: every run has finished (QUEUE_SKIP_FINISHED=1 keeps its report as it is)"
       return
     fi
-    checked=no
-  fi
-  if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
     # An item whose runs have all finished only rewrites its report, so the deadline does not apply to it (nor,
-    # through skipped_outs, to the later items that build on it). A failing check (e.g. a snapshot older than
-    # --pending) counts as "runs left".
-    if [ "$checked" != no ] && _finished "$@"; then
-      echo "== $(date -Is) $name: every run has finished, so it runs despite the deadline (it only reports)"
-    else
+    # through skipped_outs, to the later items that build on it).
+    echo "== $(date -Is) $name: every run has finished, so it runs despite the deadline (it only reports)"
+  else
+    if [ "$asked" = yes ]; then
+      # An item stopped part-way resumes from its runs' checkpoints: estimate only the part of the steps left.
+      part=$(_part_left "$left")
+      quiet=$(awk -v m="$quiet" -v p="$part" 'BEGIN { print m * p }')
+      minutes=$(_ceil_minutes "$quiet" "$slowdown")
+    fi
+    if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
       echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"
       skipped_outs+="$out_dir "
       return
     fi
   fi
-  echo "== $(date -Is) start $name (about $minutes min)"
+  local resumed=""
+  if awk -v p="$part" 'BEGIN { exit !(p < 1) }'; then
+    resumed=", $(awk -v p="$part" 'BEGIN { printf "%.0f", p * 100 }')% of its steps left"
+  fi
+  echo "== $(date -Is) start $name (about $minutes min$resumed)"
   local started
   started=$(date +%s)
   (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@") > "$repo/results/$name.compare.log" 2>&1
   local rc=$?  # before the echo: its $(date) would reset $?
-  # The ratio to the quiet-machine estimate is what the next session's QUEUE_SLOWDOWN wants (for an item trained
-  # from scratch; one that resumed from checkpoints reads low).
-  awk -v now="$(date -Is)" -v name="$name" -v rc="$rc" -v s=$(($(date +%s) - started)) -v m="$nominal" \
-    'BEGIN { printf "== %s end %s (exit %d) after %d min, %.2f x its quiet-machine estimate of %d min\n", now, name, rc, s / 60, s / 60 / m, m }'
+  # The ratio to the quiet-machine estimate (of the part that was left) is the next session's QUEUE_SLOWDOWN.
+  awk -v now="$(date -Is)" -v name="$name" -v rc="$rc" -v s=$(($(date +%s) - started)) -v m="$quiet" \
+    'BEGIN { printf "== %s end %s (exit %d) after %d min, %.2f x its quiet-machine estimate of %.0f min\n", now, name, rc, s / 60, s / 60 / m, m }'
 }
 
 # Every --out goes through the snapshot's results/, a link to the checkout's: the commands then name their output

@@ -105,12 +105,18 @@ def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(
 
 
 # The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
-# nothing: every run finished), or fails when $QUEUE_DONE is "fail"; any other call is recorded in $QUEUE_CALLS.
+# nothing: every run finished), or fails when $QUEUE_DONE is "fail"; where it holds a line of $QUEUE_PART, two runs
+# stopped part-way (the slower with a quarter of its steps left); any other call is recorded in $QUEUE_CALLS.
 _STUB = """#!/bin/sh
 case " $* " in
   *" --pending "*)
     [ "$QUEUE_DONE" = fail ] && exit 2
     [ -n "$QUEUE_DONE" ] && echo "$*" | grep -qF -f "$QUEUE_DONE" && exit 0
+    if [ -n "$QUEUE_PART" ] && echo "$*" | grep -qF -f "$QUEUE_PART"; then
+      echo "vanilla/seed_4: interrupted, 3686400 of 4915200 steps"
+      echo "exponential/seed_4: running, 4423680 of 4915200 steps"
+      exit 0
+    fi
     echo "vanilla/seed_0: missing"; exit 0;;
 esac
 echo "$@" >> "$QUEUE_CALLS"
@@ -124,12 +130,14 @@ def _run_queue(
     done: str | None = None,
     skip_finished: str | None = None,
     bin_dir: Path | None = None,
+    part: str | None = None,
 ) -> subprocess.CompletedProcess[str]:
     """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training.
 
     ``done``: the file of command-line fragments whose items the stub's ``--pending`` calls finished, or "fail".
     ``skip_finished``: the value of ``QUEUE_SKIP_FINISHED`` (unset when None).
     ``bin_dir``: a directory put first on ``PATH`` (stub commands).
+    ``part``: the file of command-line fragments whose items the stub's ``--pending`` calls stopped part-way.
     """
     repo = tmp_path / "repo"
     (repo / "results").mkdir(parents=True)
@@ -140,7 +148,7 @@ def _run_queue(
     snapshot = tmp_path / "snapshot"
     (snapshot / "bfc").mkdir(parents=True)  # an existing snapshot: nothing is archived
     env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls"),
-                        "QUEUE_DONE": done or ""}  # fmt: skip
+                        "QUEUE_DONE": done or "", "QUEUE_PART": part or ""}  # fmt: skip
     env.pop("QUEUE_SLOWDOWN", None)
     env.pop("QUEUE_SKIP_FINISHED", None)
     if skip_finished is not None:
@@ -219,8 +227,8 @@ def test_a_slowdown_scales_every_estimate(tmp_path: Path) -> None:
 
 
 def test_each_end_says_how_long_the_item_took_against_its_estimate(tmp_path: Path) -> None:
-    # A stub `date` whose `+%s` clock moves 10 minutes a call (every other form is the real date): each item reads
-    # the clock three times (deadline check, start, end), so each takes 10 minutes by it.
+    # A stub `date` whose `+%s` clock moves 10 minutes a call (every other form is the real date): an item reads it
+    # once when it starts and once when it ends, so each takes 10 minutes by it.
     bin_dir = tmp_path / "bin"
     bin_dir.mkdir()
     real_date = shutil.which("date")
@@ -273,6 +281,31 @@ def test_a_finished_item_runs_past_the_deadline_and_does_not_skip_what_builds_on
     failing = _run_queue(tmp_path / "failing", "+100 min", done="fail")  # e.g. a snapshot without --pending
     assert failing.returncode == 0, failing.stderr
     assert re.findall(r"start ([a-z0-9.-]+) ", failing.stdout) == _expected_starts(100, 1.0)
+
+
+def test_an_item_stopped_part_way_is_estimated_for_the_steps_it_has_left(tmp_path: Path) -> None:
+    # go1-velocity-cpu-seeds (95 min whole) has runs stopped at 75% and 90% of their steps: resumed side by side,
+    # the slower sets the time, a quarter of 95 min = 24 min, which a 60-min deadline lets start. The next item
+    # with its --out, go1-velocity-cpu-seed3, has runs missing (the stub's default) and still does not fit.
+    minutes = dict((name, m) for name, m, _ in _items())
+    assert minutes["go1-velocity-cpu-seeds"] == 95 and minutes["go1-velocity-cpu-seed3"] > 60
+    part = tmp_path / "part"
+    part.write_text(_fragment("go1-velocity-cpu-seeds") + "\n", encoding="utf-8")
+    ran = _run_queue(tmp_path / "deadline", "+60 min", part=str(part))
+    assert ran.returncode == 0, ran.stderr
+    assert "start go1-velocity-cpu-seeds (about 24 min, 25% of its steps left)" in ran.stdout
+    assert re.search(
+        r"end go1-velocity-cpu-seeds \(exit 0\) after 0 min, 0.00 x its quiet-machine estimate of 24 min", ran.stdout
+    )
+    assert "skip go1-velocity-cpu-seed3: about 95 min, and the deadline" in ran.stdout
+    assert "skip go1-velocity-cpu-seed4: it builds on a skipped item" in ran.stdout
+
+    # Without a deadline --pending is asked only under QUEUE_SKIP_FINISHED=1, whose start line then says so too.
+    far = (datetime.datetime.now() - datetime.timedelta(minutes=2)).strftime("%H:%M")
+    skip = _run_queue(tmp_path / "skip", far, part=str(part), skip_finished="1")
+    assert "start go1-velocity-cpu-seeds (about 24 min, 25% of its steps left)" in skip.stdout
+    plain = _run_queue(tmp_path / "plain", far, part=str(part))
+    assert "start go1-velocity-cpu-seeds (about 95 min)" in plain.stdout
 
 
 def test_skip_finished_leaves_out_finished_items_and_runs_what_builds_on_them(tmp_path: Path) -> None:
