@@ -3,7 +3,6 @@ again, and the table and the choice redrawn from the kept summaries are the comm
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import shutil
@@ -12,15 +11,13 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks.helpers import REPO, load_benchmark
+
 SEEDS = REPO / "results" / "go1" / "deploy-sim" / "seeds"
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location("go1_deploy_seeds", REPO / "benchmarks" / "go1_deploy_seeds.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("go1_deploy_seeds")
 
 
 @pytest.fixture()

@@ -3,21 +3,17 @@ and shows what results/go1/jump/joint-margins.md says (vanilla holds 0.38 m on k
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks.helpers import REPO, load_benchmark
+
 RUN = REPO / "results" / "go1" / "jump" / "vanilla" / "seed_1"
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location("go1_joint_margins", REPO / "benchmarks" / "go1_joint_margins.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("go1_joint_margins")
 
 
 @pytest.mark.skipif(not (RUN / "final" / "model.pt").is_file(), reason="the committed jump run is not here")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -10,15 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks.helpers import REPO, load_benchmark
+
 SCREEN = REPO / "results" / "halfcheetah-screen"
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location("screen_table", REPO / "benchmarks" / "screen_table.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("screen_table")
 
 
 @pytest.fixture()
