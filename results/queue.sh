@@ -139,7 +139,9 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
   local rc=$?  # before the echo: its $(date) would reset $?
   # The ratio to the quiet-machine estimate (of the part that was left) is the next session's QUEUE_SLOWDOWN.
   awk -v now="$(date -Is)" -v name="$name" -v rc="$rc" -v s=$(($(date +%s) - started)) -v m="$quiet" \
-    'BEGIN { printf "== %s end %s (exit %d) after %d min, %.2f x its quiet-machine estimate of %.0f min\n", now, name, rc, s / 60, s / 60 / m, m }'
+    'BEGIN { printf "== %s end %s (exit %d) after %d min, ", now, name, rc, s / 60
+             if (m > 0) printf "%.2f x its quiet-machine estimate of %.0f min\n", s / 60 / m, m
+             else print "against an estimate of 0 min (every run was at its last step)" }'
 }
 
 # Every --out goes through the snapshot's results/, a link to the checkout's: the commands then name their output
