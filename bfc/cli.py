@@ -153,11 +153,14 @@ def train_command(
     device: Annotated[
         str | None, typer.Option("--device", help="Torch device of the policy: cpu, cuda, cuda:1 (default: spec's).")
     ] = None,
+    stop_at: _StopAtOption = None,
 ) -> None:
     """Train SPEC's trainer on SPEC's env into a run directory (metrics, checkpoints, final policy)."""
+    from bfc.train.deadline import EXIT_DEADLINE, DeadlineReached, parse_stop_at
     from bfc.train.distributed import LaunchFailedError, reports_run
     from bfc.train.run import train
 
+    at = parse_stop_at(stop_at) if stop_at is not None else None
     try:
         run = train(
             spec,
@@ -170,7 +173,12 @@ def train_command(
             gpus=gpus,
             backend=backend,
             device=device,
+            stop_at=at,
         )
+    except DeadlineReached as e:
+        if reports_run():
+            typer.echo(f"{out or 'the run'}: {e} (--stop-at {stop_at}); rerun with --resume to go on", err=True)
+        raise typer.Exit(code=EXIT_DEADLINE) from None
     except LaunchFailedError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(code=e.returncode) from None
@@ -309,6 +317,15 @@ _GpusOption = Annotated[
     float | None, typer.Option("--gpus-per-run", min=0.0, help="Ray: GPUs reserved per run (default 0).")
 ]
 
+_StopAtOption = Annotated[
+    str | None,
+    typer.Option(
+        "--stop-at",
+        help="ISO 8601 date and time (e.g. 2026-12-18T18:58, local time unless it has an offset) by which every "
+        "training writes a checkpoint and stops, resumable: exit code 3, and rerunning the command goes on.",
+    ),
+]
+
 _PendingOption = Annotated[
     bool,
     typer.Option(
@@ -350,10 +367,12 @@ def compare_command(
     cpus_per_run: _CpusOption = None,
     gpus_per_run: _GpusOption = None,
     pending: _PendingOption = False,
+    stop_at: _StopAtOption = None,
 ) -> None:
     """Train vanilla and shaped variants of SPEC over seeds, then write report.md and plots."""
     from bfc.experiment.arms import parse_arms
     from bfc.experiment.compare import compare, parse_seeds
+    from bfc.train.deadline import EXIT_DEADLINE, parse_stop_at
 
     out = out or Path("runs") / f"compare-{spec.stem}"
     variant_names = [v.strip() for v in variants.split(",") if v.strip()]
@@ -376,12 +395,18 @@ def compare_command(
         address=address,
         cpus_per_run=cpus_per_run,
         gpus_per_run=gpus_per_run,
+        stop_at=parse_stop_at(stop_at) if stop_at is not None else None,
         progress=typer.echo,
     )
-    failed = [k for k, code in results.items() if code != 0]
+    stopped = [k for k, code in results.items() if code == EXIT_DEADLINE]
+    failed = [k for k, code in results.items() if code not in (0, EXIT_DEADLINE)]
     if failed:
         typer.echo(f"{len(failed)} run(s) failed: {', '.join(failed)} (marked in the report)", err=True)
-        raise typer.Exit(code=1)
+    if stopped:
+        typer.echo(f"{len(stopped)} run(s) stopped for the deadline: {', '.join(stopped)}; no report yet, rerun "
+                   "the same command to resume them", err=True)  # fmt: skip
+    if failed or stopped:
+        raise typer.Exit(code=1 if failed else EXIT_DEADLINE)
 
 
 @app.command("sweep")
@@ -410,10 +435,12 @@ def sweep_command(
     cpus_per_run: _CpusOption = None,
     gpus_per_run: _GpusOption = None,
     pending: _PendingOption = False,
+    stop_at: _StopAtOption = None,
 ) -> None:
     """Grid search over barrier parameters: short trainings in parallel, a ranked table and a heat map."""
     from bfc.experiment.compare import parse_seeds
     from bfc.experiment.sweep import sweep
+    from bfc.train.deadline import EXIT_DEADLINE, parse_stop_at
 
     out = out or Path("runs") / f"sweep-{spec.stem}"
     if pending:
@@ -435,8 +462,14 @@ def sweep_command(
         address=address,
         cpus_per_run=cpus_per_run,
         gpus_per_run=gpus_per_run,
+        stop_at=parse_stop_at(stop_at) if stop_at is not None else None,
         progress=typer.echo,
     )
+    stopped = [p["name"] for p in ranked if p.get("status") == "stopped"]
+    if stopped:
+        typer.echo(f"{len(stopped)} point(s) stopped for the deadline: {', '.join(stopped)}; no ranking yet, rerun "
+                   "the same command to resume them", err=True)  # fmt: skip
+        raise typer.Exit(code=EXIT_DEADLINE)
     best = next((p for p in ranked if p.get("rank") == 1), None)
     typer.echo(f"{len(ranked)} points; ranking in {out / 'ranking.md'}")
     if best is not None:

@@ -27,6 +27,7 @@ from bfc.experiment.jobs import Job, run_budget, train_command
 from bfc.experiment.labels import display_path
 from bfc.spec.load import load_spec
 from bfc.store.atomic import write_json_atomic
+from bfc.train.deadline import EXIT_DEADLINE
 from bfc.train.variants import ALIASES, VARIANTS
 
 __all__ = ["RunRequest", "compare", "parse_seeds", "plan_runs"]
@@ -70,9 +71,9 @@ class RunRequest:
         """``<variant>/seed_<k>``: the run's label and its directory under the output directory."""
         return f"{self.variant}/seed_{self.seed}"
 
-    def command(self, spec: Path, timesteps: int | None) -> list[str]:
-        """The ``bfc train`` command line of this run (``spec``: the compared one)."""
-        return train_command(self.spec or spec, self.out, self.seed, timesteps, variant=self.variant)
+    def command(self, spec: Path, timesteps: int | None, stop_at: float | None = None) -> list[str]:
+        """The ``bfc train`` command line of this run (``spec``: the compared one; ``stop_at``: its deadline)."""
+        return train_command(self.spec or spec, self.out, self.seed, timesteps, variant=self.variant, stop_at=stop_at)
 
 
 def plan_runs(
@@ -105,6 +106,7 @@ def compare(
     address: str | None = None,
     cpus_per_run: float | None = None,
     gpus_per_run: float | None = None,
+    stop_at: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, int]:
     """Train all runs on a backend (a failed run is retried ``retries`` times, resuming), then report.
@@ -124,6 +126,9 @@ def compare(
         address: Ray cluster address (default: a local Ray instance).
         cpus_per_run: Ray: CPUs per run (default 1).
         gpus_per_run: Ray: GPUs per run (default 0).
+        stop_at: Epoch seconds by which every training checkpoints and stops (``bfc train --stop-at``). A run
+            stopped so exits with :data:`bfc.train.deadline.EXIT_DEADLINE`, is not retried, and a rerun resumes
+            it; while any run is stopped so, no report is written (it would show a part of the comparison).
         progress: Called with one line per finished or failed run (`bfc compare` prints them); None: silent.
 
     Returns:
@@ -155,7 +160,7 @@ def compare(
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written
         out.mkdir(parents=True, exist_ok=True)
         write_json_atomic(out / "compare.json", request)
-        todo = [Job(r.key, r.command(spec, timesteps), r.out, budget=budget) for r in runs]
+        todo = [Job(r.key, r.command(spec, timesteps, stop_at), r.out, budget=budget) for r in runs]
         for result in executor.run(todo, retries):
             request["results"][result.key] = result.to_json()
             write_json_atomic(out / "compare.json", request)  # a report written meanwhile sees the exit codes
@@ -163,12 +168,14 @@ def compare(
             why = f" ({result.error})" if result.error else ""
             if progress is not None:
                 state = "finished" if result.ok else f"FAILED (exit {result.exit_code}){why}, see {where}"
+                if result.stopped_for_deadline:
+                    state = "stopped for the deadline at its last checkpoint (a rerun resumes it)"
                 progress(f"{result.key}: {state}")
     # Plan order, not completion order: a rerun that finds every run done then writes the same files.
     request["results"] = {r.key: request["results"][r.key] for r in runs if r.key in request["results"]}
     write_json_atomic(out / "compare.json", request)
     results = {key: entry["exit_code"] for key, entry in request["results"].items()}
-    if report:
+    if report and EXIT_DEADLINE not in results.values():
         from bfc.experiment.report import write_report
 
         write_report(out)

@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
+from bfc.train.deadline import EXIT_DEADLINE, format_stop_at
+
 if TYPE_CHECKING:
     from bfc.spec.load import LoadedSpec
 
@@ -80,20 +82,33 @@ class JobResult:
         """Whether the job's last attempt exited 0."""
         return self.exit_code == 0
 
+    @property
+    def stopped_for_deadline(self) -> bool:
+        """Whether the training checkpointed and stopped for ``--stop-at`` (resumable; never retried)."""
+        return self.exit_code == EXIT_DEADLINE
+
     def to_json(self) -> dict[str, Any]:
         """``{exit_code, attempts, error}`` for compare.json / sweep.json."""
         return {"exit_code": self.exit_code, "attempts": self.attempts, "error": self.error}
 
 
-def train_command(spec: Path, out: Path, seed: int, timesteps: int | None, variant: str | None = None) -> list[str]:
-    """``python -m bfc.cli train SPEC [--variant V] --seed S --out OUT --resume [--timesteps T]``.
+def train_command(
+    spec: Path,
+    out: Path,
+    seed: int,
+    timesteps: int | None,
+    variant: str | None = None,
+    stop_at: float | None = None,
+) -> list[str]:
+    """``python -m bfc.cli train SPEC [--variant V] --seed S --out OUT --resume [--timesteps T] [--stop-at W]``.
 
     The command of every job of ``bfc compare`` and ``bfc sweep``: with ``--resume``, a retry (or a rerun of the
-    whole command) continues the run from its newest checkpoint.
+    whole command) continues the run from its newest checkpoint. ``stop_at``: epoch seconds of the deadline.
     """
     cmd = [sys.executable, "-m", "bfc.cli", "train", str(spec)] + (["--variant", variant] if variant else [])
     cmd += ["--seed", str(seed), "--out", str(out), "--resume"]
-    return cmd + (["--timesteps", str(timesteps)] if timesteps else [])
+    cmd += ["--timesteps", str(timesteps)] if timesteps else []
+    return cmd + (["--stop-at", format_stop_at(stop_at)] if stop_at is not None else [])
 
 
 def run_budget(loaded: LoadedSpec, timesteps: int | None) -> int:
@@ -129,6 +144,8 @@ class Executor(ABC):
     @abstractmethod
     def run(self, jobs: Sequence[Job], retries: int = 0) -> Iterator[JobResult]:
         """Run every job; a job that exits non-zero is run again (resuming) up to ``retries`` more times.
+
+        A job that stopped for its deadline (:data:`bfc.train.deadline.EXIT_DEADLINE`) is not retried.
 
         Yields:
             One result per job, in the order the jobs end.

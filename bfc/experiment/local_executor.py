@@ -21,6 +21,7 @@ from typing import Any
 from bfc.errors import BfcError
 from bfc.experiment.jobs import CHILD_ENV, EXIT_LOST, STOP_GRACE_S, Executor, Job, JobResult
 from bfc.store.rundir import RunDir
+from bfc.train.deadline import EXIT_DEADLINE
 
 __all__ = ["LocalExecutor", "StoppedError", "run_attempt"]
 
@@ -235,7 +236,7 @@ class LocalExecutor(Executor):
                 return JobResult(job.key, EXIT_LOST, attempt - 1, "stopped: the driver ended before this attempt")
             except OSError as e:  # retrying cannot help a command that cannot start or a log that cannot be written
                 return JobResult(job.key, EXIT_LOST, attempt, f"{type(e).__name__}: {e}")
-            if code == 0 or children.stopped:
+            if code in (0, EXIT_DEADLINE) or children.stopped:  # a retry at the deadline would stop at once
                 break
         return JobResult(job.key, code, attempt)
 

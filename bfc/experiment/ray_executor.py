@@ -14,6 +14,7 @@ from typing import Any
 from bfc.errors import BfcError
 from bfc.experiment.jobs import EXIT_LOST, PID_FILE, Executor, Job, JobResult
 from bfc.experiment.local_executor import run_attempt
+from bfc.train.deadline import EXIT_DEADLINE
 
 __all__ = ["RayExecutor"]
 
@@ -200,7 +201,7 @@ class RayExecutor(Executor):
                     code, error = int(ray.get(done[0])), None
                 except ray.exceptions.RayError as e:  # the worker died max_restarts + 1 times, or the task raised
                     code, error = EXIT_LOST, f"{type(e).__name__}: {str(e).strip().splitlines()[0][:300]}"
-                if code != 0 and error is None and attempt <= retries:
+                if code not in (0, EXIT_DEADLINE) and error is None and attempt <= retries:
                     submit(job, attempt + 1)
                     continue
                 yield JobResult(job.key, code, attempt, error)

@@ -46,13 +46,15 @@ _SUMMARY_FIELDS = ("return_vanilla", "return_shaped", "energy", "energy_abs", "a
                    "violation_fraction", "length")  # fmt: skip
 
 
-def _job(point_dir: Path, seed: int, timesteps: int | None, key: str, budget: int) -> Job:
+def _job(point_dir: Path, seed: int, timesteps: int | None, key: str, budget: int, stop_at: float | None = None) -> Job:
     """The ``bfc train ... --resume`` job of one (point, seed): the point's spec.yaml into its ``seed_<k>``.
 
     ``budget``: the steps every run is asked for (``timesteps``, else the spec's; a point changes only the barrier).
+    ``stop_at``: the trainings' deadline (epoch seconds).
     """
     out = point_dir / f"seed_{seed}"
-    return Job(key, train_command(point_dir / "spec.yaml", out, seed, timesteps), out, budget=budget)
+    command = train_command(point_dir / "spec.yaml", out, seed, timesteps, stop_at=stop_at)
+    return Job(key, command, out, budget=budget)
 
 
 def _run_progress(run_dir: Path) -> tuple[str | None, int | None, int | None]:
@@ -101,7 +103,9 @@ def _aggregate(point: dict[str, Any], metric: str) -> None:
     point["metric"] = {"name": metric} | _stats([r["metric"] for r in done])
     point["metric"]["per_seed"] = {str(r["seed"]): r["metric"] for r in done}
     point["summary"] = {f: _stats([_finite(r["eval"]["mean"].get(f)) for r in done]) for f in _SUMMARY_FIELDS}
-    if len(done) + len(failed) < len(runs):
+    if any(r["status"] == "stopped" for r in runs):
+        point["status"] = "stopped"  # for a deadline: a rerun resumes it
+    elif len(done) + len(failed) < len(runs):
         point["status"] = "running" if done or failed else "pending"
     else:
         point["status"] = "failed" if not done else ("partial" if failed else "finished")
@@ -146,6 +150,7 @@ def sweep(
     cpus_per_run: float | None = None,
     gpus_per_run: float | None = None,
     executor: Executor | None = None,
+    stop_at: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Train every (grid point, seed) on a backend, evaluate, rank, and write the report.
@@ -166,6 +171,9 @@ def sweep(
         cpus_per_run: Ray: CPUs per run (default 1).
         gpus_per_run: Ray: GPUs per run (default 0).
         executor: Runs the trainings instead of the one ``backend`` and its options describe (tests, embedding).
+        stop_at: Epoch seconds by which every training checkpoints and stops (``bfc train --stop-at``): such a
+            run is ``stopped`` in sweep.json, a rerun resumes it, and while any run is stopped so the ranking and
+            the heat map are not written.
         progress: Called with one line per run as it ends (`bfc sweep` prints them); None: silent.
 
     Returns:
@@ -228,7 +236,7 @@ def sweep(
         save()
         # Seeds outer, so partial results cover every point.
         plan = {f"{names[i]}/seed_{s}": (i, s) for s in seeds for i in range(len(grid))}
-        todo = [_job(out / "points" / names[i], s, timesteps, key, budget) for key, (i, s) in plan.items()]
+        todo = [_job(out / "points" / names[i], s, timesteps, key, budget, stop_at) for key, (i, s) in plan.items()]
         for result in executor.run(todo, retries):
             i, seed = plan[result.key]
             record = next(r for r in points[i]["runs"] if r["seed"] == seed)
@@ -237,8 +245,9 @@ def sweep(
                 progress(line)
             save()
     ranked = save()
-    write_ranking(out, ranked, request)
-    plot_sweep(out, ranked, request)
+    if not any(r["status"] == "stopped" for point in points for r in point["runs"]):
+        write_ranking(out, ranked, request)
+        plot_sweep(out, ranked, request)
     return ranked
 
 
@@ -251,6 +260,10 @@ def _record(record: dict[str, Any], result: JobResult, run_dir: Path, episodes: 
     label = f"{run_dir.parent.name}/{run_dir.name}"
     status, record["timesteps_done"], record["timesteps"] = _run_progress(run_dir)
     record["exit_code"], record["attempts"] = result.exit_code, result.attempts
+    if result.stopped_for_deadline:
+        done = record["timesteps_done"] or 0
+        record["status"], record["error"] = "stopped", f"stopped for the deadline at {done} steps; a rerun resumes it"
+        return f"{label}: stopped for the deadline at {done} steps (a rerun resumes it)"
     if result.exit_code != 0 or status != "finished":
         # A zero exit without a finished run.json counts too: the ranking must not take an unfinished policy.
         why = f"exited {result.exit_code}" + (f" ({result.error})" if result.error else "")

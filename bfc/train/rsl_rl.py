@@ -22,6 +22,7 @@ from bfc.store.atomic import durable_save
 from bfc.store.rundir import RunDir
 from bfc.train import distributed
 from bfc.train.config import TrainerSpec
+from bfc.train.deadline import Deadline, DeadlineReached
 from bfc.train.distributed import World
 
 __all__ = ["DEFAULT_RSL_RL_CFG", "rsl_rl_config", "train_rsl_rl"]
@@ -159,7 +160,13 @@ def _save_checkpoint(runner: Any, path: Path, extra: dict[str, Any]) -> None:  #
 
 
 def train_rsl_rl(
-    compiled: CompiledSpec, trainer: TrainerSpec, run: RunDir, shaping: bool, seed: int, timesteps: int
+    compiled: CompiledSpec,
+    trainer: TrainerSpec,
+    run: RunDir,
+    shaping: bool,
+    seed: int,
+    timesteps: int,
+    deadline: Deadline | None = None,
 ) -> Path:
     """Train (or resume) rsl-rl PPO into ``run``; return the final checkpoint's path.
 
@@ -169,6 +176,9 @@ def train_rsl_rl(
     steps count the envs of every rank, so a budget means the same with or without ``--gpus``. Only rank 0
     writes into ``run``; the other ranks' finished episodes reach its ``episodes.jsonl`` (tagged ``rank``)
     at every checkpoint, gathered where all ranks meet anyway: after each ``learn()`` chunk.
+
+    Raises:
+        DeadlineReached: ``deadline`` came first; a checkpoint of the last whole iteration was written.
     """
     import torch
     from rsl_rl.runners import OnPolicyRunner
@@ -244,7 +254,7 @@ def train_rsl_rl(
         evaluator = _PeriodicEval(compiled, trainer, shaping, run, device) if world.is_main else None
         return _learn(
             runner, env, compiled, run, world, device, iterations, every, steps_per_iteration, gather_episodes,
-            evaluator,
+            evaluator, deadline,
         )  # fmt: skip
     finally:
         distributed.shutdown()
@@ -310,10 +320,17 @@ def _learn(
     steps_per_iteration: int,
     gather_episodes: Callable[[], None],
     evaluator: _PeriodicEval | None = None,
+    deadline: Deadline | None = None,
 ) -> Path:
-    """The checkpointed learn loop of :func:`train_rsl_rl` (every rank runs it; rank 0 writes)."""
+    """The checkpointed learn loop of :func:`train_rsl_rl` (every rank runs it; rank 0 writes).
+
+    With a ``deadline``, each ``learn()`` chunk is cut to the iterations that end before it, at the seconds an
+    iteration has taken so far in this process (the first chunk, one iteration, measures it); when none fits,
+    the last whole iteration is checkpointed and :class:`DeadlineReached` raised. Rank 0 decides for every rank.
+    """
     import torch
 
+    deadline = deadline or Deadline()
     devices = distributed.gather_to_main(device, world)
     if world.is_main:
         run.update_info(world_size=world.size, envs_per_rank=env.num_envs, devices=devices)
@@ -330,20 +347,13 @@ def _learn(
         env.total_steps = step // world.size  # the env counts its own rank's steps
         if world.is_main:
             run.truncate_episodes(step)
+    saved = done  # the iterations of the newest checkpoint on disk
     accounted = time.time()
-    while done < iterations:
-        chunk = min(every - done % every, iterations - done)
-        if evaluator is not None:
-            chunk = min(chunk, evaluator.iterations_to_next(done, steps_per_iteration))
-        runner.current_learning_iteration = done
-        runner.learn(chunk, init_at_random_ep_len=done == 0)
-        done += chunk
-        step = done * steps_per_iteration
-        if evaluator is not None and evaluator.due(step):
-            evaluator(runner, step)
-        if done % every and done < iterations:
-            continue  # an evaluation stop between checkpoints
+
+    def checkpoint() -> None:
+        nonlocal accounted, saved
         gather_episodes()  # before the checkpoint, so a resume from it keeps exactly the rows up to it
+        step = done * steps_per_iteration
         if world.is_main:
             state = extra | {"timesteps": step, "iterations_done": done}
             run.unseal_checkpoint(step)
@@ -354,6 +364,32 @@ def _learn(
             run.update_info(timesteps_done=step, status="running")
             run.add_wall_time(time.time() - accounted)
         accounted = time.time()
+        saved = done
+
+    timed_iterations, timed_seconds = 0, 0.0  # this process's iterations (learning and evaluation) and their time
+    while done < iterations:
+        chunk = min(every - done % every, iterations - done)
+        if evaluator is not None:
+            chunk = min(chunk, evaluator.iterations_to_next(done, steps_per_iteration))
+        if deadline.active:
+            each = timed_seconds / timed_iterations if timed_iterations else None
+            fit = distributed.broadcast_from_main(deadline.fits(each), world)  # one decision for every rank
+            if fit == 0:
+                if saved != done:
+                    checkpoint()
+                raise DeadlineReached(done * steps_per_iteration)
+            chunk = min(chunk, fit)
+        started = time.time()
+        runner.current_learning_iteration = done
+        runner.learn(chunk, init_at_random_ep_len=done == 0)
+        done += chunk
+        step = done * steps_per_iteration
+        if evaluator is not None and evaluator.due(step):
+            evaluator(runner, step)
+        timed_iterations, timed_seconds = timed_iterations + chunk, timed_seconds + time.time() - started
+        if done % every and done < iterations:
+            continue  # an evaluation (or a deadline) stop between checkpoints
+        checkpoint()
     if world.distributed:
         # Each rank hashes its own live model: equal digests prove the all-reduces kept the ranks in sync.
         digests = distributed.gather_to_main(distributed.model_digest(runner.alg.save()), world)

@@ -16,6 +16,7 @@ from bfc.store.atomic import atomic_write_text, write_json_atomic
 from bfc.store.rundir import RunDir, package_versions
 from bfc.train.config import TrainerSpec
 from bfc.train.config_check import parse_trainer
+from bfc.train.deadline import Deadline, DeadlineReached, format_stop_at
 from bfc.train.distributed import LaunchFailedError, World, check_world, in_worker, launch
 from bfc.train.variants import Variant, make_variant
 
@@ -40,6 +41,7 @@ def train(
     gpus: int = 1,
     backend: str | None = None,
     device: str | None = None,
+    stop_at: float | None = None,
 ) -> RunDir:
     """Train the spec's trainer on the spec's env, shaped or vanilla, into a run directory.
 
@@ -61,6 +63,8 @@ def train(
         device: Torch device of the policy (``trainer.device``: ``cpu``, ``cuda``, ``cuda:1``), replacing the
             spec's; with ``backend: warp`` the physics runs there too. Both overrides are written into the run
             directory's copy of the spec and into its lock.
+        stop_at: Epoch seconds by which to checkpoint and stop (:mod:`bfc.train.deadline`); the run is then
+            ``interrupted`` in run.json, and ``resume`` goes on from that checkpoint.
 
     Returns:
         The run directory.
@@ -69,7 +73,10 @@ def train(
         BfcError: Bad spec or trainer section, ``out`` holds another run and ``resume`` is not set, ``out`` is a
             directory that is not a run directory, another process is writing ``out``, or ``gpus`` does not fit
             the trainer (SB3, ``num_envs`` not divisible).
-        LaunchFailedError: The torchrun re-launch exited with a non-zero code.
+        LaunchFailedError: The torchrun re-launch exited with a non-zero code (:data:`EXIT_DEADLINE` when its
+            ranks stopped for ``stop_at``).
+        DeadlineReached: ``stop_at`` came before the budget's end (run.json says ``interrupted``; nothing was
+            written when it had come before the training started).
     """
     loaded = load_spec(spec)
     if backend is not None:
@@ -112,6 +119,7 @@ def train(
             return run
         args = _worker_args(spec, chosen.name, seed, timesteps, run.root, resume, gpus)
         args += (["--backend", backend] if backend else []) + (["--device", device] if device else [])
+        args += ["--stop-at", format_stop_at(stop_at)] if stop_at is not None else []
         code = launch(gpus, args)
         if code != 0:
             raise LaunchFailedError(code)
@@ -120,16 +128,24 @@ def train(
     with run.hold() if world.is_main else contextlib.nullcontext():
         if _already_done(run, world, compiled, seed, timesteps, resume):
             return run
+        deadline = Deadline(stop_at)
+        if deadline.reached() and not world.distributed:  # ranks agree on it in the learn loop (a collective)
+            raise DeadlineReached(int(run.read_info().get("timesteps_done") or 0) if run.exists() else 0)
         if world.is_main:
             _open_run(run, world, loaded, chosen, compiled, trainer, seed, timesteps)
-        if trainer.algo.startswith("sb3."):
-            from bfc.train.sb3 import train_sb3
+        try:
+            if trainer.algo.startswith("sb3."):
+                from bfc.train.sb3 import train_sb3
 
-            final = train_sb3(compiled, trainer, run, chosen.shaping, seed, timesteps)
-        else:
-            from bfc.train.rsl_rl import train_rsl_rl
+                final = train_sb3(compiled, trainer, run, chosen.shaping, seed, timesteps, deadline)
+            else:
+                from bfc.train.rsl_rl import train_rsl_rl
 
-            final = train_rsl_rl(compiled, trainer, run, chosen.shaping, seed, timesteps)
+                final = train_rsl_rl(compiled, trainer, run, chosen.shaping, seed, timesteps, deadline)
+        except DeadlineReached:
+            if world.is_main:
+                run.update_info(status="interrupted")  # what a killed run reads as, without the lost steps
+            raise
         if world.is_main:
             info = run.read_info()  # the trainers add their wall time to run.json at every checkpoint
             run.update_info(

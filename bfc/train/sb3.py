@@ -14,6 +14,7 @@ from bfc.errors import BfcError
 from bfc.store.atomic import durable_save
 from bfc.store.rundir import RunDir
 from bfc.train.config import TrainerSpec
+from bfc.train.deadline import Deadline, DeadlineReached
 from bfc.train.progress import TrainingProgress
 
 __all__ = ["train_sb3"]
@@ -45,20 +46,36 @@ def _metered_env(compiled: CompiledSpec, shaping: bool) -> Any:
 
 
 def _callback(
-    run: RunDir, trainer: TrainerSpec, progress: TrainingProgress, compiled: CompiledSpec, shaping: bool
+    run: RunDir,
+    trainer: TrainerSpec,
+    progress: TrainingProgress,
+    compiled: CompiledSpec,
+    shaping: bool,
+    deadline: Deadline,
 ) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class BfcCallback(BaseCallback):
-        """Writes episode rows, logs them to TensorBoard, checkpoints atomically, drives the progress bar."""
+        """Writes episode rows, logs them to TensorBoard, checkpoints atomically, drives the progress bar.
+
+        At the deadline it checkpoints and stops SB3's ``learn()`` (``stopped`` is then True, ``saved_step`` the
+        checkpoint's step): an off-policy agent at the step it is at; an on-policy one (PPO) only between two
+        rollouts, after learning from the last, so that its resume keeps to the rollout grid and the budget.
+        """
 
         def __init__(self) -> None:
             super().__init__()
             self.accounted = time.time()  # wall time up to here is already in run.json
             self.eval_env: Any = None
             self.next_eval: int | None = None
+            self.saved_step: int | None = None
+            self.stopped = False
+            self.on_policy = False
 
         def _on_training_start(self) -> None:
+            from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+
+            self.on_policy = isinstance(self.model, OnPolicyAlgorithm)
             every = trainer.eval_every
             if every is not None:
                 self.next_eval = (int(self.num_timesteps) // every + 1) * every
@@ -88,7 +105,14 @@ def _callback(
             run.add_wall_time(now - self.accounted)
             self.accounted = now
 
+        def _on_rollout_start(self) -> None:
+            if self.on_policy and deadline.reached():
+                self.checkpoint()  # also where a periodic one of this step was written before the update
+                self.stopped = True  # the rollout's first step (already taken) returns False
+
         def _on_step(self) -> bool:
+            if self.stopped:
+                return False  # its episode rows come after the checkpoint: a resume would drop them anyway
             rows = []
             for env_index, info in enumerate(self.locals["infos"]):
                 episode = info.get("bfc_episode")
@@ -108,6 +132,11 @@ def _callback(
                 self.next_eval += trainer.eval_every
             if self.num_timesteps % trainer.checkpoint_every < self.training_env.num_envs:
                 self.checkpoint()
+            if not self.on_policy and deadline.reached():  # a clock read a step: nothing beside an update
+                if self.saved_step != self.num_timesteps:
+                    self.checkpoint()
+                self.stopped = True
+                return False
             return True
 
         def checkpoint(self) -> None:
@@ -123,6 +152,7 @@ def _callback(
             run.prune_checkpoints(keep=2)
             run.write_csv()
             run.update_info(timesteps_done=step, last_checkpoint=path.name, status="running")
+            self.saved_step = step
             self.account()
             progress.note(f"checkpoint {path.name}")
 
@@ -130,12 +160,19 @@ def _callback(
 
 
 def train_sb3(
-    compiled: CompiledSpec, trainer: TrainerSpec, run: RunDir, shaping: bool, seed: int, timesteps: int
+    compiled: CompiledSpec,
+    trainer: TrainerSpec,
+    run: RunDir,
+    shaping: bool,
+    seed: int,
+    timesteps: int,
+    deadline: Deadline | None = None,
 ) -> Path:
     """Train (or resume) an SB3 agent into ``run``; return the final model's path.
 
     Raises:
         BfcError: The algorithm does not fit the env's action space.
+        DeadlineReached: ``deadline`` came first; a checkpoint of the step it came at was written.
     """
     import gymnasium as gym
     import torch
@@ -187,7 +224,7 @@ def train_sb3(
     remaining = max(timesteps - int(model.num_timesteps), 0)
     progress = TrainingProgress(total=timesteps, done=int(model.num_timesteps), title=run.root.name)
     progress.note(note)
-    callback = _callback(run, trainer, progress, compiled, shaping)
+    callback = _callback(run, trainer, progress, compiled, shaping, deadline or Deadline())
     with progress:
         if remaining:
             model.learn(
@@ -195,8 +232,11 @@ def train_sb3(
                 callback=callback,
                 reset_num_timesteps=False,
                 tb_log_name="sb3",
-                log_interval=1 if trainer.algo != "sb3.ppo" else 1,
+                log_interval=1,
             )
+    if callback.stopped:
+        env.close()
+        raise DeadlineReached(int(callback.saved_step or 0))
     durable_save(run.final_model, model.save)
     run.write_csv()
     run.update_info(timesteps_done=int(model.num_timesteps))
