@@ -4,7 +4,7 @@
 # committed, so a run stopped by the end of a session is trained again by the next one unless its machine
 # kept them. Each command's output goes to results/<name>.compare.log.
 #
-#   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] [QUEUE_SKIP_FINISHED=1] bash results/queue.sh [SNAPSHOT_DIR]
+#   [QUEUE_UNTIL=TIME] [QUEUE_SLOWDOWN=F] [QUEUE_SKIP_FINISHED=1] [QUEUE_CARRY=1] bash results/queue.sh [SNAPSHOT_DIR]
 #
 # QUEUE_UNTIL (anything `date -d` reads: "04:40", "+150 min"; a clock time already past today means tomorrow's) is
 # when the machine will be gone. An item whose estimate (the minutes after its name, on a quiet 2-core machine, for
@@ -22,6 +22,12 @@
 # seed 1 ran at 5-7 s per PPO iteration on 2026-12-17, where seed 0 had run at 3.9 s, with the same code and
 # nothing else running), so time one iteration of a running item against its estimate and pass the ratio. Each
 # item's `end` line gives its wall time as a multiple of its (unscaled) estimate: the factor the last session measured.
+# QUEUE_CARRY=1 (with QUEUE_UNTIL) is for a machine whose files outlive the session (this one's did for days): every
+# command gets `--stop-at` the deadline, so its trainings checkpoint and stop just before it (`bfc train` exits 3),
+# and an item that would not end in time starts anyway, unless the deadline is under QUEUE_CARRY_MIN (default 10)
+# minutes away. The first item stopped so ends the queue ("carry" line); the next session's queue, on this machine,
+# resumes it from those checkpoints. On a fresh machine its runs start again, as without QUEUE_CARRY. Items that
+# would not end are then still started, so none is skipped for being longer than a session.
 #
 # It trains from a snapshot of the committed code (git archive HEAD into SNAPSHOT_DIR, default
 # /tmp/bfc-queue-snapshot, made once), so editing bfc/ while it runs does not change a batch half-way.
@@ -68,6 +74,22 @@ case "${QUEUE_SKIP_FINISHED:-0}" in
   *) echo "queue.sh: QUEUE_SKIP_FINISHED='$QUEUE_SKIP_FINISHED' is neither 0 nor 1; give QUEUE_SKIP_FINISHED=1 to skip finished items" >&2
      exit 2;;
 esac
+case "${QUEUE_CARRY:-0}" in
+  0) carry=0 ;;
+  1) carry=1
+     if [ -z "$until_epoch" ]; then
+       echo "queue.sh: QUEUE_CARRY=1 needs QUEUE_UNTIL, the deadline its trainings stop at; give e.g. QUEUE_UNTIL=04:40" >&2
+       exit 2
+     fi;;
+  *) echo "queue.sh: QUEUE_CARRY='$QUEUE_CARRY' is neither 0 nor 1; give QUEUE_CARRY=1 to stop trainings at the deadline" >&2
+     exit 2;;
+esac
+carry_min=${QUEUE_CARRY_MIN:-10}
+if ! [[ "$carry_min" =~ ^[0-9]+$ ]]; then
+  echo "queue.sh: QUEUE_CARRY_MIN='$carry_min' is not a whole number of minutes; give e.g. QUEUE_CARRY_MIN=10" >&2
+  exit 2
+fi
+carried=""  # the item stopped for the deadline (QUEUE_CARRY=1): nothing starts after it
 skipped_outs=" "
 
 _pending() {  # _pending BFC-ARGS...: print what `--pending` says is left (nothing: every run done); fails if it fails
@@ -96,6 +118,10 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     [ "$prev" = "--out" ] && out_dir=$arg
     prev=$arg
   done
+  if [ -n "$carried" ]; then
+    echo "== $(date -Is) skip $name: $carried stopped for the deadline"
+    return
+  fi
   if [[ "$skipped_outs" == *" $out_dir "* ]]; then
     echo "== $(date -Is) skip $name: it builds on a skipped item with the same --out"
     return
@@ -123,11 +149,19 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
       minutes=$(_ceil_minutes "$quiet" "$slowdown")
     fi
     if [ -n "$until_epoch" ] && [ $(($(date +%s) + minutes * 60)) -gt "$until_epoch" ]; then
-      echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $(( (until_epoch - $(date +%s)) / 60 )) min away"
-      skipped_outs+="$out_dir "
-      return
+      local away=$(( (until_epoch - $(date +%s)) / 60 ))
+      if [ "$carry" = 0 ]; then
+        echo "== $(date -Is) skip $name: about $minutes min, and the deadline is $away min away"
+        skipped_outs+="$out_dir "
+        return
+      elif [ "$away" -lt "$carry_min" ]; then
+        echo "== $(date -Is) skip $name: the deadline is $away min away, under QUEUE_CARRY_MIN=$carry_min"
+        return
+      fi
     fi
   fi
+  local stop_at=()
+  [ "$carry" = 1 ] && stop_at=(--stop-at "$(date -d "@$until_epoch" -Iseconds)")
   local resumed=""
   if awk -v p="$part" 'BEGIN { exit !(p < 1) }'; then
     resumed=", $(awk -v p="$part" 'BEGIN { printf "%.0f", p * 100 }')% of its steps left"
@@ -135,8 +169,13 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
   echo "== $(date -Is) start $name (about $minutes min$resumed)"
   local started
   started=$(date +%s)
-  (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@") > "$repo/results/$name.compare.log" 2>&1
+  (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@" ${stop_at[@]+"${stop_at[@]}"}) > "$repo/results/$name.compare.log" 2>&1
   local rc=$?  # before the echo: its $(date) would reset $?
+  if [ "$carry" = 1 ] && [ "$rc" = 3 ]; then  # bfc's exit code for trainings stopped by --stop-at
+    carried=$name
+    echo "== $(date -Is) carry $name after $(( ($(date +%s) - started) / 60 )) min: its trainings stopped for the deadline at their last checkpoints; the queue run again on this machine resumes them"
+    return
+  fi
   # The ratio to the quiet-machine estimate (of the part that was left) is the next session's QUEUE_SLOWDOWN.
   awk -v now="$(date -Is)" -v name="$name" -v rc="$rc" -v s=$(($(date +%s) - started)) -v m="$quiet" \
     'BEGIN { printf "== %s end %s (exit %d) after %d min, ", now, name, rc, s / 60

@@ -106,7 +106,8 @@ def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(
 
 # The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
 # nothing: every run finished), or fails when $QUEUE_DONE is "fail"; where it holds a line of $QUEUE_PART, two runs
-# stopped part-way (the slower with a quarter of its steps left); any other call is recorded in $QUEUE_CALLS.
+# stopped part-way (the slower with a quarter of its steps left); any other call is recorded in $QUEUE_CALLS, and
+# exits 3 (bfc's code for trainings stopped by --stop-at) where the command line holds a line of $QUEUE_STOP.
 _STUB = """#!/bin/sh
 case " $* " in
   *" --pending "*)
@@ -120,6 +121,8 @@ case " $* " in
     echo "vanilla/seed_0: missing"; exit 0;;
 esac
 echo "$@" >> "$QUEUE_CALLS"
+[ -n "$QUEUE_STOP" ] && echo "$*" | grep -qF -f "$QUEUE_STOP" && exit 3
+exit 0
 """
 
 
@@ -131,6 +134,7 @@ def _run_queue(
     skip_finished: str | None = None,
     bin_dir: Path | None = None,
     part: str | None = None,
+    extra_env: dict[str, str] | None = None,
 ) -> subprocess.CompletedProcess[str]:
     """queue.sh with a stub ``.venv/bin/python`` that records its arguments instead of training.
 
@@ -138,6 +142,7 @@ def _run_queue(
     ``skip_finished``: the value of ``QUEUE_SKIP_FINISHED`` (unset when None).
     ``bin_dir``: a directory put first on ``PATH`` (stub commands).
     ``part``: the file of command-line fragments whose items the stub's ``--pending`` calls stopped part-way.
+    ``extra_env``: more variables (``QUEUE_CARRY``, ``QUEUE_STOP``: the fragments of items the stub stops with 3).
     """
     repo = tmp_path / "repo"
     (repo / "results").mkdir(parents=True)
@@ -149,8 +154,9 @@ def _run_queue(
     (snapshot / "bfc").mkdir(parents=True)  # an existing snapshot: nothing is archived
     env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls"),
                         "QUEUE_DONE": done or "", "QUEUE_PART": part or ""}  # fmt: skip
-    env.pop("QUEUE_SLOWDOWN", None)
-    env.pop("QUEUE_SKIP_FINISHED", None)
+    for name in ("QUEUE_SLOWDOWN", "QUEUE_SKIP_FINISHED", "QUEUE_CARRY", "QUEUE_CARRY_MIN", "QUEUE_STOP"):
+        env.pop(name, None)
+    env |= extra_env or {}
     if skip_finished is not None:
         env["QUEUE_SKIP_FINISHED"] = skip_finished
     if slowdown is not None:
@@ -331,3 +337,42 @@ def test_skip_finished_leaves_out_finished_items_and_runs_what_builds_on_them(tm
 def test_an_unreadable_skip_finished_is_refused(tmp_path: Path, value: str) -> None:
     done = _run_queue(tmp_path, "+60 min", skip_finished=value)
     assert done.returncode == 2 and "QUEUE_SKIP_FINISHED" in done.stderr and not (tmp_path / "calls").exists()
+
+
+def test_carry_starts_what_would_not_end_gives_the_deadline_as_stop_at_and_ends_at_a_stop(tmp_path: Path) -> None:
+    # QUEUE_CARRY=1: no item is skipped for its estimate; every command gets --stop-at the deadline; the first one
+    # that exits 3 (its trainings stopped for it) ends the queue.
+    stop = tmp_path / "stop"
+    stop.write_text(_fragment("go1-jump-seed0") + "\n", encoding="utf-8")
+    names = [name for name, _, _ in _items()]
+    ran = _run_queue(tmp_path / "carry", "+100 min", extra_env={"QUEUE_CARRY": "1", "QUEUE_STOP": str(stop)})
+    assert ran.returncode == 0, ran.stderr
+    started = re.findall(r"start ([a-z0-9.-]+) ", ran.stdout)
+    assert started == names[: names.index("go1-jump-seed0") + 1]
+    assert started != _expected_starts(100, 1.0)  # the 120-min items started too
+    calls = (tmp_path / "carry" / "calls").read_text().splitlines()
+    stop_at = [re.search(r" --stop-at (\S+)$", call) for call in calls]
+    assert len(calls) == len(started) and all(stop_at)
+    deadline = datetime.datetime.fromisoformat(stop_at[0].group(1))
+    left = (deadline - datetime.datetime.now().astimezone()).total_seconds()
+    assert 95 * 60 < left <= 100 * 60
+    assert re.search(r"carry go1-jump-seed0 after 0 min: its trainings stopped for the deadline", ran.stdout)
+    assert f"skip {names[names.index('go1-jump-seed0') + 1]}: go1-jump-seed0 stopped for the deadline" in ran.stdout
+    assert "end go1-jump-seed0" not in ran.stdout
+
+    close = _run_queue(tmp_path / "close", "+5 min", extra_env={"QUEUE_CARRY": "1"})  # under QUEUE_CARRY_MIN
+    assert re.findall(r"start ([a-z0-9.-]+) ", close.stdout) == _expected_starts(5, 1.0)
+    assert "the deadline is 4 min away, under QUEUE_CARRY_MIN=10" in close.stdout
+
+
+@pytest.mark.parametrize(
+    ("until", "env", "message"),
+    [
+        ("", {"QUEUE_CARRY": "1"}, "QUEUE_CARRY=1 needs QUEUE_UNTIL"),
+        ("+60 min", {"QUEUE_CARRY": "yes"}, "QUEUE_CARRY='yes'"),
+        ("+60 min", {"QUEUE_CARRY": "1", "QUEUE_CARRY_MIN": "ten"}, "QUEUE_CARRY_MIN='ten'"),
+    ],
+)
+def test_an_unreadable_carry_is_refused(tmp_path: Path, until: str, env: dict[str, str], message: str) -> None:
+    done = _run_queue(tmp_path, until, extra_env=env)
+    assert done.returncode == 2 and message in done.stderr and not (tmp_path / "calls").exists()
