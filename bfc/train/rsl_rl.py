@@ -347,6 +347,8 @@ def _learn(
         env.total_steps = step // world.size  # the env counts its own rank's steps
         if world.is_main:
             run.truncate_episodes(step)
+    elif world.is_main:
+        run.truncate_episodes(0)  # the rows of an attempt stopped before its first checkpoint: trained again
     saved = done  # the iterations of the newest checkpoint on disk
     accounted = time.time()
 

@@ -220,7 +220,9 @@ def train_sb3(
             **kwargs,
         )
         step = 0
-        note = "started"
+        # An attempt stopped before its first checkpoint leaves rows of steps this one trains again.
+        dropped = run.truncate_episodes(0)
+        note = "started" + (f"; dropped {dropped} episode rows of an attempt with no checkpoint" if dropped else "")
     remaining = max(timesteps - int(model.num_timesteps), 0)
     progress = TrainingProgress(total=timesteps, done=int(model.num_timesteps), title=run.root.name)
     progress.note(note)

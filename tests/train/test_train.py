@@ -82,20 +82,22 @@ def test_ppo_smoke_and_evaluate(tmp_path):
     assert (run.root / "eval/episodes.csv").is_file()
 
 
+RSL_RL_POINT_MASS = (
+    "env: {id: bfc/PointMass, kwargs: {max_episode_length: 30}}\nrobot: env\nbarriers:\n"
+    "  - {name: arena, type: exponential, joints: all, bounds: {from: robot, soft_factor: 0.9},"
+    " delta: {a: 0.1, b: 10.0}}\n"
+)
+RSL_RL_TINY = {
+    "algo": "rsl_rl.ppo",
+    "num_envs": 8,
+    "timesteps": 256,
+    "checkpoint_every": 128,
+    "hyperparameters": {"num_steps_per_env": 16, "actor": {"hidden_dims": [8]}, "critic": {"hidden_dims": [8]}},
+}
+
+
 def test_rsl_rl_smoke_and_resume(tmp_path):
-    text = (
-        "env: {id: bfc/PointMass, kwargs: {max_episode_length: 30}}\nrobot: env\nbarriers:\n"
-        "  - {name: arena, type: exponential, joints: all, bounds: {from: robot, soft_factor: 0.9},"
-        " delta: {a: 0.1, b: 10.0}}\n"
-    )
-    trainer = {
-        "algo": "rsl_rl.ppo",
-        "num_envs": 8,
-        "timesteps": 256,
-        "checkpoint_every": 128,
-        "hyperparameters": {"num_steps_per_env": 16, "actor": {"hidden_dims": [8]}, "critic": {"hidden_dims": [8]}},
-    }
-    spec = spec_with_trainer(tmp_path, text, trainer)
+    spec = spec_with_trainer(tmp_path, RSL_RL_POINT_MASS, RSL_RL_TINY)
     run = train(spec, out=tmp_path / "run", timesteps=128)
     assert run.read_info()["timesteps_done"] == 128
     state = torch.load(run.checkpoint_path(128, ".pt"), weights_only=True)
@@ -184,6 +186,26 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_continues(tmp_
     timesteps = [r["timesteps"] for r in rows]
     assert timesteps == sorted(timesteps)  # rows after the checkpoint were dropped, then re-logged in order
     assert [r for r in rows if r["timesteps"] <= step] == [r for r in rows_before if r["timesteps"] <= step]
+
+
+def test_a_run_stopped_before_its_first_checkpoint_starts_over_without_its_old_rows(tmp_path):
+    """Its steps are trained again from the start, so the rows it had logged must go (else they are counted twice)."""
+    ppo = {"n_steps": 64, "batch_size": 32, "n_epochs": 1}
+    sb3_trainer = {"algo": "sb3.ppo", "timesteps": 128, "checkpoint_every": 100_000, "hyperparameters": ppo}
+    sb3 = spec_with_trainer(tmp_path, CARTPOLE, sb3_trainer)
+    rsl = tmp_path / "rsl"
+    rsl.mkdir()
+    rsl_rl = spec_with_trainer(rsl, RSL_RL_POINT_MASS, RSL_RL_TINY)
+    for spec, out in ((sb3, tmp_path / "sb3-run"), (rsl_rl, tmp_path / "rsl-run")):
+        run = train(spec, out=out)
+        rows = run.read_episodes()
+        assert rows
+        for path in run.checkpoints.glob("*"):  # as if killed before its first checkpoint
+            path.unlink()
+        run.update_info(status="running")
+        rerun = train(spec, out=out, timesteps=256, resume=True)
+        timesteps = [r["timesteps"] for r in rerun.read_episodes()]
+        assert rerun.read_info()["status"] == "finished" and timesteps == sorted(timesteps), out.name
 
 
 def test_variants_swap_the_kernel_and_keep_everything_else():
