@@ -71,18 +71,29 @@ def test_a_deadline_says_how_many_units_fit_before_its_margin():
     assert not Deadline().active and Deadline().fits(None) == NO_LIMIT and not Deadline().reached()
 
 
+def stop_at_the_deadline(spec: Path, out: Path, monkeypatch: pytest.MonkeyPatch, reads: int) -> RunDir:
+    """Train ``spec`` into ``out`` with a deadline that passes after ``reads`` clock reads; the run it left.
+
+    Checks what every stop leaves: run.json ``interrupted`` at the step :class:`DeadlineReached` names, a
+    checkpoint there, no final policy and no episode row after it. The clock is real again afterwards.
+    """
+    with pytest.raises(DeadlineReached) as e:
+        train(spec, out=out, stop_at=deadline_after(monkeypatch, reads))
+    monkeypatch.undo()
+    run = RunDir(out)
+    info = run.read_info()
+    assert info["status"] == "interrupted" and info["timesteps_done"] == e.value.step
+    assert run.latest_checkpoint()[0] == e.value.step and not (out / "final").exists()
+    assert all(row["timesteps"] <= e.value.step for row in run.read_episodes())
+    return run
+
+
 def test_sb3_ppo_stops_between_two_rollouts_and_resumes_on_the_budget(tmp_path, monkeypatch):
     spec = spec_with_trainer(tmp_path, CARTPOLE, TINY_TRAINER)  # 256 steps, rollouts of 64, checkpoints every 128
     # Reads: one before training, then one at each rollout's start: past the deadline at the second, step 64.
-    at = deadline_after(monkeypatch, reads=2)
-    with pytest.raises(DeadlineReached) as e:
-        train(spec, out=tmp_path / "run", stop_at=at)
-    run = RunDir(tmp_path / "run")
-    info = run.read_info()
-    assert e.value.step == 64 == info["timesteps_done"] and info["status"] == "interrupted"
-    assert (run.checkpoints / "ckpt_64_steps.zip").is_file() and not run.final_model.is_file()
-    monkeypatch.undo()
-    info = train(spec, out=tmp_path / "run", resume=True).read_info()
+    run = stop_at_the_deadline(spec, tmp_path / "run", monkeypatch, reads=2)
+    assert run.read_info()["timesteps_done"] == 64
+    info = train(spec, out=run.root, resume=True).read_info()
     assert info["status"] == "finished" and info["timesteps_done"] == 256  # on the rollout grid: no overshoot
 
 
@@ -96,16 +107,9 @@ def test_sb3_td3_checkpoints_the_step_of_its_deadline_and_resumes_from_it(tmp_pa
     }
     spec = spec_with_trainer(tmp_path, CARTPOLE_CONTINUOUS, trainer)
     # One read before training, then one a step: past the deadline at step 80, between two checkpoints.
-    at = deadline_after(monkeypatch, reads=80)
-    with pytest.raises(DeadlineReached) as e:
-        train(spec, out=tmp_path / "run", stop_at=at)
-    run = RunDir(tmp_path / "run")
-    info = run.read_info()
-    assert e.value.step == 80 == info["timesteps_done"] and info["status"] == "interrupted"
-    assert (run.checkpoints / "ckpt_80_steps.buffer.pkl").is_file() and not run.final_model.is_file()
-    assert all(row["timesteps"] <= 80 for row in run.read_episodes())
-    monkeypatch.undo()
-    info = train(spec, out=tmp_path / "run", resume=True).read_info()
+    run = stop_at_the_deadline(spec, tmp_path / "run", monkeypatch, reads=80)
+    assert run.read_info()["timesteps_done"] == 80 and (run.checkpoints / "ckpt_80_steps.buffer.pkl").is_file()
+    info = train(spec, out=run.root, resume=True).read_info()
     assert info["status"] == "finished" and info["timesteps_done"] == 200
 
 
@@ -113,15 +117,10 @@ def test_rsl_rl_checkpoints_its_last_whole_iteration_at_the_deadline_and_resumes
     trainer = TINY_RSL_RL | {"timesteps": 512, "checkpoint_every": 256}  # 4 iterations, a checkpoint every 2
     spec = write_spec(tmp_path, trainer)
     # Reads: before training, before the first chunk (one iteration, to time it), then past the deadline.
-    at = deadline_after(monkeypatch, reads=2)
-    with pytest.raises(DeadlineReached) as e:
-        train(spec, out=tmp_path / "run", stop_at=at)
-    run = RunDir(tmp_path / "run")
-    info = run.read_info()
-    assert e.value.step == 128 == info["timesteps_done"] and info["status"] == "interrupted"
+    run = stop_at_the_deadline(spec, tmp_path / "run", monkeypatch, reads=2)
+    assert run.read_info()["timesteps_done"] == 128
     assert torch.load(run.checkpoint_path(128, ".pt"), weights_only=True)["iterations_done"] == 1  # off the grid
-    monkeypatch.undo()
-    run = train(spec, out=tmp_path / "run", resume=True)
+    run = train(spec, out=run.root, resume=True)
     assert run.read_info()["status"] == "finished"
     assert torch.load(run.root / "final/model.pt", weights_only=True)["iterations_done"] == 4
     assert run.checkpoint_path(512, ".pt").is_file()
