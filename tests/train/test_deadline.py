@@ -126,6 +126,15 @@ def test_rsl_rl_checkpoints_its_last_whole_iteration_at_the_deadline_and_resumes
     assert run.checkpoint_path(512, ".pt").is_file()
 
 
+def test_a_deadline_that_does_not_come_changes_nothing_in_an_rsl_rl_training(tmp_path):
+    """The deadline cuts learn() into other chunks (one iteration first, to time it); the training is the same."""
+    spec = write_spec(tmp_path, TINY_RSL_RL | {"timesteps": 512, "checkpoint_every": 256})
+    plain = train(spec, out=tmp_path / "plain", seed=3)
+    timed = train(spec, out=tmp_path / "timed", seed=3, stop_at=time.time() + 86_400)
+    a, b = (torch.load(run.root / "final/model.pt", weights_only=True)["actor_state_dict"] for run in (plain, timed))
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
 def test_a_deadline_already_past_trains_nothing(tmp_path):
     spec = spec_with_trainer(tmp_path, CARTPOLE, TINY_TRAINER)
     with pytest.raises(DeadlineReached) as e:
