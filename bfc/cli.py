@@ -322,7 +322,7 @@ _StopAtOption = Annotated[
     typer.Option(
         "--stop-at",
         help="ISO 8601 date and time (e.g. 2026-12-18T18:58, local time unless it has an offset) by which every "
-        "training writes a checkpoint and stops, resumable: exit code 3, and rerunning the command goes on.",
+        "training writes a checkpoint and stops, resumable: exit code 75, and rerunning the command goes on.",
     ),
 ]
 

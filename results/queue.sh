@@ -23,7 +23,7 @@
 # nothing else running), so time one iteration of a running item against its estimate and pass the ratio. Each
 # item's `end` line gives its wall time as a multiple of its (unscaled) estimate: the factor the last session measured.
 # QUEUE_CARRY=1 (with QUEUE_UNTIL) is for a machine whose files outlive the session (this one's did for days): every
-# command gets `--stop-at` the deadline, so its trainings checkpoint and stop just before it (`bfc train` exits 3),
+# command gets `--stop-at` the deadline, so its trainings checkpoint and stop just before it (`bfc train` exits 75),
 # and an item that would not end in time starts anyway, unless the deadline is under QUEUE_CARRY_MIN (default 10)
 # minutes away. The first item stopped so ends the queue ("carry" line); the next session's queue, on this machine,
 # resumes it from those checkpoints. On a fresh machine its runs start again, as without QUEUE_CARRY. Items that
@@ -171,7 +171,7 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
   started=$(date +%s)
   (cd "$snap" && OMP_NUM_THREADS=1 PYTHONPATH="$snap" "$py" -m bfc.cli "$@" ${stop_at[@]+"${stop_at[@]}"}) > "$repo/results/$name.compare.log" 2>&1
   local rc=$?  # before the echo: its $(date) would reset $?
-  if [ "$carry" = 1 ] && [ "$rc" = 3 ]; then  # bfc's exit code for trainings stopped by --stop-at
+  if [ "$carry" = 1 ] && [ "$rc" = 75 ]; then  # bfc's exit code for trainings stopped by --stop-at
     carried=$name
     echo "== $(date -Is) carry $name after $(( ($(date +%s) - started) / 60 )) min: its trainings stopped for the deadline at their last checkpoints; the queue run again on this machine resumes them"
     return

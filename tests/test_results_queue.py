@@ -107,7 +107,7 @@ def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(
 # The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
 # nothing: every run finished), or fails when $QUEUE_DONE is "fail"; where it holds a line of $QUEUE_PART, two runs
 # stopped part-way (the slower with a quarter of its steps left); any other call is recorded in $QUEUE_CALLS, and
-# exits 3 (bfc's code for trainings stopped by --stop-at) where the command line holds a line of $QUEUE_STOP.
+# exits 75 (bfc's code for trainings stopped by --stop-at) where the command line holds a line of $QUEUE_STOP.
 _STUB = """#!/bin/sh
 case " $* " in
   *" --pending "*)
@@ -121,7 +121,7 @@ case " $* " in
     echo "vanilla/seed_0: missing"; exit 0;;
 esac
 echo "$@" >> "$QUEUE_CALLS"
-[ -n "$QUEUE_STOP" ] && echo "$*" | grep -qF -f "$QUEUE_STOP" && exit 3
+[ -n "$QUEUE_STOP" ] && echo "$*" | grep -qF -f "$QUEUE_STOP" && exit 75
 exit 0
 """
 
@@ -341,7 +341,7 @@ def test_an_unreadable_skip_finished_is_refused(tmp_path: Path, value: str) -> N
 
 def test_carry_starts_what_would_not_end_gives_the_deadline_as_stop_at_and_ends_at_a_stop(tmp_path: Path) -> None:
     # QUEUE_CARRY=1: no item is skipped for its estimate; every command gets --stop-at the deadline; the first one
-    # that exits 3 (its trainings stopped for it) ends the queue.
+    # that exits 75 (its trainings stopped for it) ends the queue.
     stop = tmp_path / "stop"
     stop.write_text(_fragment("go1-jump-seed0") + "\n", encoding="utf-8")
     names = [name for name, _, _ in _items()]

@@ -23,8 +23,9 @@ from bfc.errors import BfcError
 
 __all__ = ["EXIT_DEADLINE", "Deadline", "DeadlineReached", "format_stop_at", "parse_stop_at"]
 
-EXIT_DEADLINE = 3
-"""``bfc train``'s exit code when it stopped for ``--stop-at`` (its run is interrupted and resumable)."""
+EXIT_DEADLINE = 75
+"""``bfc train``'s exit code when it stopped for ``--stop-at`` (its run is interrupted and resumable): sysexits'
+``EX_TEMPFAIL``, "try again later", which no other failure of bfc uses."""
 
 NO_LIMIT = 1 << 62
 

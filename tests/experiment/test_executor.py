@@ -146,9 +146,9 @@ def _break(monkeypatch: pytest.MonkeyPatch, variant: str) -> None:
     """Make every attempt of ``variant``'s runs fail the way a broken training does: an error line, exit 3."""
     command = RunRequest.command
 
-    def broken(self: RunRequest, spec: Path, timesteps: int | None) -> list[str]:
+    def broken(self: RunRequest, spec: Path, timesteps: int | None, stop_at: float | None = None) -> list[str]:
         if self.variant != variant:
-            return command(self, spec, timesteps)
+            return command(self, spec, timesteps, stop_at)
         return [sys.executable, "-c", "import sys; print('error: broken on purpose'); sys.exit(3)"]
 
     monkeypatch.setattr(RunRequest, "command", broken)
