@@ -401,7 +401,8 @@ def compare_command(
     stopped = [k for k, code in results.items() if code == EXIT_DEADLINE]
     failed = [k for k, code in results.items() if code not in (0, EXIT_DEADLINE)]
     if failed:
-        typer.echo(f"{len(failed)} run(s) failed: {', '.join(failed)} (marked in the report)", err=True)
+        where = "see their train.log" if stopped else "marked in the report"
+        typer.echo(f"{len(failed)} run(s) failed: {', '.join(failed)} ({where})", err=True)
     if stopped:
         typer.echo(f"{len(stopped)} run(s) stopped for the deadline: {', '.join(stopped)}; no report yet, rerun "
                    "the same command to resume them", err=True)  # fmt: skip

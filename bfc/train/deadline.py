@@ -6,9 +6,9 @@ before the limit, its ``run.json`` says ``interrupted``, and ``bfc train --resum
 compare``) goes on from there. ``bfc train`` then exits with :data:`EXIT_DEADLINE`, which ``bfc compare`` and
 ``bfc sweep`` do not retry.
 
-The trainers ask :meth:`Deadline.fits` how many more of their units (SB3: one env step, checked every step;
-rsl-rl: one PPO iteration, timed as it goes) end before the deadline less :attr:`Deadline.margin_s`, the
-time kept for the checkpoint itself and the process's exit.
+SB3 asks :meth:`Deadline.reached` at every step (PPO: at each rollout's start); rsl-rl asks
+:meth:`Deadline.fits` how many more PPO iterations, timed as they go, end before it. Both keep
+:attr:`Deadline.margin_s` before the deadline free for the checkpoint itself and the process's exit.
 """
 
 from __future__ import annotations
