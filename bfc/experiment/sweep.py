@@ -245,7 +245,7 @@ def sweep(
                 progress(line)
             save()
     ranked = save()
-    if not any(r["status"] == "stopped" for point in points for r in point["runs"]):
+    if not any(point["status"] == "stopped" for point in points):  # save() aggregated each point's runs
         write_ranking(out, ranked, request)
         plot_sweep(out, ranked, request)
     return ranked
