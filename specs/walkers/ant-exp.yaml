@@ -11,6 +11,10 @@ barriers:
     type: exponential
     joints: all
     bounds: {from: robot, soft_factor: 1.0, margin: 0.0}
+    # Not screened yet: delta.a = 0.1 and hdot: analytic are the starting point, not a choice the evidence made.
+    # The TD3 screen at 60k (results/ant-screen/) ended before vanilla Ant learns (return 239 +- 216), so it could
+    # not rank delta; its 150k extension is queued (results/queue.sh, items ant-screen-*). On HalfCheetah the
+    # screen chose a = 0.01 with hdot: difference (specs/walkers/halfcheetah-exp.yaml).
     delta: {a: 0.1, b: 10.0}
     gamma: 1.0
     hdot: analytic

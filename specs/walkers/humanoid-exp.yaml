@@ -9,6 +9,10 @@ barriers:
     type: exponential
     joints: all
     bounds: {from: robot, soft_factor: 1.0, margin: -0.05}
+    # Not screened: delta.a = 0.1 and hdot: analytic are the starting point, not a choice the evidence made.
+    # A TD3 run at 150k costs about 2.2 h on the project's 2-core machine (results/README.md), so the screen
+    # is not queued. On HalfCheetah the screen chose a = 0.01 with hdot: difference
+    # (specs/walkers/halfcheetah-exp.yaml).
     delta: {a: 0.1, b: 10.0}
     gamma: 1.0
     hdot: analytic
