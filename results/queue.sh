@@ -97,8 +97,9 @@ _pending() {  # _pending BFC-ARGS...: print what `--pending` says is left (nothi
 }
 
 _part_left() {  # _part_left PENDING-LINES: the largest part of its steps a pending run has left (0-1; 1 if unknown)
-  # A line reads "<variant>/seed_<k>: interrupted, 3686400 of 14745600 steps" (the steps of its last checkpoint,
-  # where a resume starts) or "...: missing". An item's runs train side by side, so its slowest run sets its time.
+  # A line reads "<variant>/seed_<k>: interrupted, resumes at 3686400 of 14745600 steps" (the step of its newest
+  # checkpoint, 0 on a machine that lost them) or "...: missing". An item's runs train side by side, so its slowest
+  # run sets its time.
   printf '%s\n' "$1" | awk '
     / of [0-9]+ steps$/ { total = $(NF - 1); f = total > 0 ? 1 - $(NF - 3) / total : 1; if (f > m) m = f; next }
     NF { m = 1 }

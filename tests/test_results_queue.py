@@ -114,8 +114,8 @@ case " $* " in
     [ "$QUEUE_DONE" = fail ] && exit 2
     [ -n "$QUEUE_DONE" ] && echo "$*" | grep -qF -f "$QUEUE_DONE" && exit 0
     if [ -n "$QUEUE_PART" ] && echo "$*" | grep -qF -f "$QUEUE_PART"; then
-      echo "vanilla/seed_4: interrupted, 3686400 of 4915200 steps"
-      echo "exponential/seed_4: running, 4423680 of 4915200 steps"
+      echo "vanilla/seed_4: interrupted, resumes at 3686400 of 4915200 steps"
+      echo "exponential/seed_4: running, resumes at 4423680 of 4915200 steps"
       exit 0
     fi
     echo "vanilla/seed_0: missing"; exit 0;;

@@ -26,16 +26,25 @@ __all__ = ["compare_pending", "pending_lines", "run_left", "sweep_pending"]
 def run_left(run_dir: Path, timesteps: int) -> str | None:
     """None when the run in ``run_dir`` is finished with at least ``timesteps`` steps, else what is left.
 
+    The step a rerun starts from is that of the newest checkpoint, not run.json's ``timesteps_done``: on a machine
+    that kept run.json but not the (uncommitted) checkpoints, a rerun trains from step 0.
+
     Returns:
-        ``missing`` (no readable run.json), or e.g. ``running, 6144000 of 14745600 steps``.
+        ``missing`` (no readable run.json), or e.g. ``running, resumes at 6144000 of 14745600 steps`` or
+        ``running, 31600 steps done but no checkpoint, resumes at 0 of 150000 steps``.
     """
+    run = RunDir(run_dir)
     try:
-        info = RunDir(run_dir).read_info()
+        info = run.read_info()
     except BfcError:
         return "missing"
     if RunDir.is_done(info, timesteps):
         return None
-    return f"{info.get('status') or 'no status'}, {info.get('timesteps_done') or 0} of {timesteps} steps"
+    status, done = info.get("status") or "no status", int(info.get("timesteps_done") or 0)
+    latest = run.latest_checkpoint()
+    if latest is None and done > 0:
+        return f"{status}, {done} steps done but no checkpoint, resumes at 0 of {timesteps} steps"
+    return f"{status}, resumes at {latest[0] if latest else 0} of {timesteps} steps"
 
 
 def pending_lines(runs: Mapping[str, Path], timesteps: int) -> list[str]:

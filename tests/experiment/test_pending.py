@@ -40,16 +40,23 @@ def test_each_kind_of_unfinished_run_is_listed_in_plan_order(tmp_path: Path) -> 
     _run(out / "vanilla" / "seed_0", "finished", 256)
     _run(out / "exponential" / "seed_0", "finished", 256, with_policy=False)  # damaged: a resume trains it again
     _run(out / "vanilla" / "seed_1", "running", 128)
-    assert compare_pending(_spec(tmp_path), out, [0, 1], ["vanilla", "exp"]) == [
-        "exponential/seed_0: interrupted, 256 of 256 steps",
-        "vanilla/seed_1: running, 128 of 256 steps",
-        "exponential/seed_1: missing",
+    _run(out / "exponential" / "seed_1", "interrupted", 192, with_policy=False)
+    (out / "exponential" / "seed_1" / "checkpoints").mkdir()
+    (out / "exponential" / "seed_1" / "checkpoints" / "ckpt_128_steps.zip").write_bytes(b"ckpt")
+    # A rerun starts at the newest checkpoint (0 without one), whatever run.json's timesteps_done says: on a new
+    # machine the run directories come from git, their checkpoints do not.
+    assert compare_pending(_spec(tmp_path), out, [0, 1, 2], ["vanilla", "exp"]) == [
+        "exponential/seed_0: interrupted, 256 steps done but no checkpoint, resumes at 0 of 256 steps",
+        "vanilla/seed_1: running, 128 steps done but no checkpoint, resumes at 0 of 256 steps",
+        "exponential/seed_1: interrupted, resumes at 128 of 256 steps",
+        "vanilla/seed_2: missing",
+        "exponential/seed_2: missing",
     ]
     # A larger budget (the command's --timesteps, or the spec's) makes the finished run pending again.
     assert compare_pending(_spec(tmp_path), out, [0], ["vanilla"], timesteps=512) == [
-        "vanilla/seed_0: finished, 256 of 512 steps"
+        "vanilla/seed_0: finished, 256 steps done but no checkpoint, resumes at 0 of 512 steps"
     ]
-    assert compare_pending(_spec(tmp_path, timesteps=300), out, [0], ["vanilla"])[0].endswith("256 of 300 steps")
+    assert compare_pending(_spec(tmp_path, timesteps=300), out, [1], ["exp"])[0].endswith("at 128 of 300 steps")
     assert run_left(out / "vanilla" / "seed_0", 256) is None
 
 
