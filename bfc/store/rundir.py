@@ -9,7 +9,7 @@ Files (relative to the run directory):
 - ``episodes.csv``: the same rows as CSV (rewritten at every checkpoint and at the end);
 - ``evals.jsonl``: one row per deterministic evaluation episode run during training every ``trainer.eval_every``
   steps (``timesteps`` is the step count of the policy evaluated; same fields as ``bfc evaluate``'s rows);
-- ``tb/``: TensorBoard events;
+- ``tb/``: TensorBoard events (a training that starts over, having no checkpoint, deletes the stopped attempt's);
 - ``checkpoints/``: ``ckpt_<step>_steps.zip`` (+ ``.buffer.pkl`` replay buffer) for SB3, ``ckpt_<step>_steps.pt``
   for rsl-rl; the newest two kept, their SHA-256 in run.json's ``checkpoint_sha256`` (written after them);
 - ``final/model.zip``: the final policy (``model.pt`` for rsl-rl);
@@ -360,6 +360,21 @@ class RunDir:
         if self.evals_jsonl.is_file():
             _truncate_jsonl(self.evals_jsonl, after_timestep)
         return _truncate_jsonl(self.episodes_jsonl, after_timestep)
+
+    def start_over(self) -> tuple[int, int]:
+        """Forget what an attempt stopped before its first checkpoint logged: it is trained again from step 0.
+
+        Drops every episode and eval row, and deletes the TensorBoard event files under ``tb/`` (otherwise
+        TensorBoard draws the lost attempt's curve over the new one, at the same steps). Call it before the trainer
+        opens its own event file.
+
+        Returns:
+            ``(episode rows dropped, event files deleted)``.
+        """
+        events = sorted(self.tensorboard.rglob("*tfevents*")) if self.tensorboard.is_dir() else []
+        for path in events:
+            path.unlink()
+        return self.truncate_episodes(0), len(events)
 
     def write_csv(self) -> None:
         """Rewrite episodes.csv from episodes.jsonl."""

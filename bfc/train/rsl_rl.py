@@ -348,7 +348,9 @@ def _learn(
         if world.is_main:
             run.truncate_episodes(step)
     elif world.is_main:
-        run.truncate_episodes(0)  # the rows of an attempt stopped before its first checkpoint: trained again
+        # The rows and curves of an attempt stopped before its first checkpoint: trained again. Before the first
+        # learn(), where rsl-rl's logger opens its event file.
+        run.start_over()
     saved = done  # the iterations of the newest checkpoint on disk
     accounted = time.time()
 

@@ -220,9 +220,13 @@ def train_sb3(
             **kwargs,
         )
         step = 0
-        # An attempt stopped before its first checkpoint leaves rows of steps this one trains again.
-        dropped = run.truncate_episodes(0)
-        note = "started" + (f"; dropped {dropped} episode rows of an attempt with no checkpoint" if dropped else "")
+        # An attempt stopped before its first checkpoint leaves rows (and curves) of steps this one trains again.
+        dropped, events = run.start_over()  # before learn(), where SB3 opens its event file
+        note = "started" + (
+            f"; dropped {dropped} episode rows and {events} TensorBoard event files of an attempt with no checkpoint"
+            if dropped or events
+            else ""
+        )
     remaining = max(timesteps - int(model.num_timesteps), 0)
     progress = TrainingProgress(total=timesteps, done=int(model.num_timesteps), title=run.root.name)
     progress.note(note)

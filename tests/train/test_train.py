@@ -189,7 +189,8 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_continues(tmp_
 
 
 def test_a_run_stopped_before_its_first_checkpoint_starts_over_without_its_old_rows(tmp_path):
-    """Its steps are trained again from the start, so the rows it had logged must go (else they are counted twice)."""
+    """Its steps are trained again from the start, so the rows it had logged must go (else they are counted twice),
+    and so must its TensorBoard event files (else TensorBoard draws the lost attempt over the new one)."""
     ppo = {"n_steps": 64, "batch_size": 32, "n_epochs": 1}
     sb3_trainer = {"algo": "sb3.ppo", "timesteps": 128, "checkpoint_every": 100_000, "hyperparameters": ppo}
     sb3 = spec_with_trainer(tmp_path, CARTPOLE, sb3_trainer)
@@ -200,12 +201,16 @@ def test_a_run_stopped_before_its_first_checkpoint_starts_over_without_its_old_r
         run = train(spec, out=out)
         rows = run.read_episodes()
         assert rows
+        old_events = set(run.tensorboard.rglob("*tfevents*"))
+        assert old_events, out.name
         for path in run.checkpoints.glob("*"):  # as if killed before its first checkpoint
             path.unlink()
         run.update_info(status="running")
         rerun = train(spec, out=out, timesteps=256, resume=True)
         timesteps = [r["timesteps"] for r in rerun.read_episodes()]
         assert rerun.read_info()["status"] == "finished" and timesteps == sorted(timesteps), out.name
+        new_events = set(rerun.tensorboard.rglob("*tfevents*"))
+        assert new_events and not new_events & old_events, out.name
 
 
 def test_variants_swap_the_kernel_and_keep_everything_else():
