@@ -4,7 +4,8 @@ Files (relative to the run directory):
 
 - ``spec.yaml``: the spec exactly as written;
 - ``lock.json``: resolved spec + content hash;
-- ``run.json``: identity, variant, seed, trainer config, versions, progress, status, wall time;
+- ``run.json``: identity, variant, seed, trainer config, versions, progress, status, wall time (of the attempt the
+  final policy comes from; ``wall_time_lost_s``: attempts trained again from step 0, see :meth:`RunDir.start_over`);
 - ``episodes.jsonl``: one row per training episode (source of truth; appended, flushed);
 - ``episodes.csv``: the same rows as CSV (rewritten at every checkpoint and at the end);
 - ``evals.jsonl``: one row per deterministic evaluation episode run during training every ``trainer.eval_every``
@@ -366,7 +367,9 @@ class RunDir:
 
         Drops every episode and eval row, and deletes the TensorBoard event files under ``tb/`` (otherwise
         TensorBoard draws the lost attempt's curve over the new one, at the same steps). Call it before the trainer
-        opens its own event file.
+        opens its own event file. run.json's ``wall_time_s`` (the training time of the steps the final policy comes
+        from, which the reports compare) goes back to 0; the lost attempt's seconds are added to
+        ``wall_time_lost_s``, so the cost of the attempt stays on record.
 
         Returns:
             ``(episode rows dropped, event files deleted)``.
@@ -374,6 +377,11 @@ class RunDir:
         events = sorted(self.tensorboard.rglob("*tfevents*")) if self.tensorboard.is_dir() else []
         for path in events:
             path.unlink()
+        if self.exists():
+            info = self._read_recorded()
+            if lost := float(info.get("wall_time_s") or 0.0):
+                earlier = float(info.get("wall_time_lost_s") or 0.0)
+                self.write_info(info | {"wall_time_s": 0.0, "wall_time_lost_s": earlier + lost})
         return self.truncate_episodes(0), len(events)
 
     def write_csv(self) -> None:

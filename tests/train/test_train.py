@@ -190,7 +190,8 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_continues(tmp_
 
 def test_a_run_stopped_before_its_first_checkpoint_starts_over_without_its_old_rows(tmp_path):
     """Its steps are trained again from the start, so the rows it had logged must go (else they are counted twice),
-    and so must its TensorBoard event files (else TensorBoard draws the lost attempt over the new one)."""
+    and so must its TensorBoard event files (else TensorBoard draws the lost attempt over the new one) and its
+    wall time (else the report's wall time counts the lost attempt's)."""
     ppo = {"n_steps": 64, "batch_size": 32, "n_epochs": 1}
     sb3_trainer = {"algo": "sb3.ppo", "timesteps": 128, "checkpoint_every": 100_000, "hyperparameters": ppo}
     sb3 = spec_with_trainer(tmp_path, CARTPOLE, sb3_trainer)
@@ -202,7 +203,8 @@ def test_a_run_stopped_before_its_first_checkpoint_starts_over_without_its_old_r
         rows = run.read_episodes()
         assert rows
         old_events = set(run.tensorboard.rglob("*tfevents*"))
-        assert old_events, out.name
+        lost_seconds = run.read_info()["wall_time_s"]
+        assert old_events and lost_seconds > 0, out.name
         for path in run.checkpoints.glob("*"):  # as if killed before its first checkpoint
             path.unlink()
         run.update_info(status="running")
@@ -211,6 +213,9 @@ def test_a_run_stopped_before_its_first_checkpoint_starts_over_without_its_old_r
         assert rerun.read_info()["status"] == "finished" and timesteps == sorted(timesteps), out.name
         new_events = set(rerun.tensorboard.rglob("*tfevents*"))
         assert new_events and not new_events & old_events, out.name
+        # Its wall time is the new attempt's; the lost one's stays on record apart.
+        info = rerun.read_info()
+        assert info["wall_time_lost_s"] == lost_seconds and info["wall_time_s"] > 0, out.name
 
 
 def test_variants_swap_the_kernel_and_keep_everything_else():
