@@ -62,6 +62,7 @@ EVAL_FIELDS = (
     "energy_abs",
     "actuation_coefficient",
     "return_vanilla",
+    "return_barrier",
     "action_change",
     "violation_fraction",
 )

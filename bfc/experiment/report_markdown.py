@@ -108,8 +108,10 @@ def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
         "stabilise": ["energy to stabilise, own stabilised starts (J)"],
         "energy": ["energy_abs per step (J)", "episode length"],
     }[mode]
-    heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "action change", "violation fraction"]
-    return heads, [*fields, "energy", "energy_abs", "return_vanilla", "action_change", "violation_fraction"]
+    heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "return (barrier)", "action change",
+              "violation fraction"]  # fmt: skip
+    return heads, [*fields, "energy", "energy_abs", "return_vanilla", "return_barrier", "action_change",
+                   "violation_fraction"]  # fmt: skip
 
 
 def _time_cell(s: dict[str, Any], v: str, fraction: str) -> str:
@@ -269,7 +271,11 @@ def _table_section(s: dict[str, Any]) -> list[str]:
              "| " + " | ".join(heads) + " |", "|---" * len(heads) + "|"]  # fmt: skip
     lines += [_table_row(s, v, fields) for v in s["variants"]]
     unit = " m/s" if s.get("curve_metric") == "mean_velocity" else ""
-    lines += ["", "- Energy: the paper's signed E = Σ dθ·τ over an eval episode (headline); |E| = Σ |dθ·τ|."]
+    lines += ["", "- Energy: the paper's signed E = Σ dθ·τ over an eval episode (headline); |E| = Σ |dθ·τ|.",
+              "- Return (barrier): Σ r_BF over an eval episode under the variant's own spec; for "
+              f"{ref}, which does not train on it, under the barrier of the spec given to `bfc compare`. Against "
+              "the task return it shows how much the barrier weighs. A shaped variant with that same barrier and "
+              f"{ref}'s barrier return has not moved the policy where the barrier can see it."]  # fmt: skip
     if mode == "velocity":
         lines.append("- Actuation coefficient, pooled: mean E / mean v² over all eval episodes of a variant (v an "
                      f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "

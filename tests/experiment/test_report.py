@@ -150,6 +150,29 @@ def test_report_is_reproducible(walker_report: tuple[Path, dict[str, Any]]) -> N
     assert render_report_markdown(again) == (out / "report.md").read_text()
 
 
+def test_the_barrier_return_stands_beside_the_task_return(tmp_path: Path) -> None:
+    """The table shows how much the barrier weighs: its eval return per variant, next to the task's."""
+    out = tmp_path / "cmp"
+    write_compare(out, ["vanilla", "exponential"], [0, 1])
+    barrier = {"vanilla": [30.0, 36.0], "exponential": [33.0, 35.0]}
+    for variant, values in barrier.items():
+        for seed, value in enumerate(values):
+            mean = {"actuation_coefficient": 10.0, "return_vanilla": 6000.0, "return_barrier": value}
+            write_run(out / variant / f"seed_{seed}", variant, seed, ramp(1.0), mean)
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["table"]["vanilla"]["eval"]["return_barrier"]["per_seed"] == {"0": 30.0, "1": 36.0}
+    assert summary["table"]["exponential"]["eval"]["return_barrier"]["mean"] == pytest.approx(34.0)
+    md = (out / "report.md").read_text()
+    head = next(line for line in md.splitlines() if line.startswith("| variant | seeds (eval)"))
+    cells = [c.strip() for c in head.strip("|").split("|")]
+    column = cells.index("return (barrier)")
+    assert cells[column - 1] == "return (vanilla)"
+    row = next(line for line in md.splitlines() if line.startswith("| exponential | 2/2"))
+    assert [c.strip() for c in row.strip("|").split("|")][column].startswith("34")
+    assert "- Return (barrier): Σ r_BF over an eval episode" in md
+
+
 def test_time_to_fractions_of_vanillas_final_on_scripted_curves(walker_report: tuple[Path, dict[str, Any]]) -> None:
     out, summary = walker_report
     # Vanilla's final value = last bin of its mean curve = (1 + 2.5 + 3.5) / 3 = 7/3; targets 50% and 80% of it.
