@@ -170,7 +170,9 @@ def test_loopback_fake_robot_full_run(manifest: Manifest) -> None:
         fake.stop()
     assert result.trip is None and result.end_reason == "duration"
     assert result.ramp_steps == 26 and result.policy_steps == 14  # 1.3 rad of calf at the 0.05 rad/period cap
-    assert fake.bad_crc == 0 and backend.received > 100
+    # States kept coming (no stale-state trip above); how many depends on the CPU's load, which starves these
+    # Python threads: 148 received of 311 sent alone beside two trainings, 67 in a full CI beside them. A floor.
+    assert fake.bad_crc == 0 and backend.received >= 10
     assert _kinds(commands) == ["passive", "pos", "damp"]  # state-only first, damping last
     default = manifest.array("default_pose")
     last_pos = [c for c in commands if c[0].kp > 0][-1]
