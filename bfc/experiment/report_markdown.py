@@ -274,8 +274,8 @@ def _table_section(s: dict[str, Any]) -> list[str]:
     lines += ["", "- Energy: the paper's signed E = Σ dθ·τ over an eval episode (headline); |E| = Σ |dθ·τ|.",
               "- Return (barrier): Σ r_BF over an eval episode under the variant's own spec; for "
               f"{ref}, which does not train on it, under the barrier of the spec given to `bfc compare`. Against "
-              "the task return it shows how much the barrier weighs. A shaped variant with that same barrier and "
-              f"{ref}'s barrier return has not moved the policy where the barrier can see it."]  # fmt: skip
+              "the task return it shows how much the barrier weighs; a shaped variant with that same barrier "
+              f"that scores no higher on it than {ref} has not learned to stay where the barrier pays."]  # fmt: skip
     if mode == "velocity":
         lines.append("- Actuation coefficient, pooled: mean E / mean v² over all eval episodes of a variant (v an "
                      f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "
