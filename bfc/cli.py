@@ -484,11 +484,25 @@ def report_command(
     evaluate: Annotated[
         bool, typer.Option("--evaluate/--no-evaluate", help="Evaluate finished runs that have no evaluation yet.")
     ] = True,
+    variants: Annotated[
+        str | None,
+        typer.Option(
+            "--variants",
+            help="Report these variants (comma list; each must have runs in DIRECTORY) instead of the ones the "
+            "last bfc compare listed.",
+        ),
+    ] = None,
+    seeds: Annotated[
+        str | None, typer.Option("--seeds", help="Report these seeds (e.g. 0-4) instead of the listed ones.")
+    ] = None,
 ) -> None:
     """Re-render report.md and the plots of a comparison from its runs, without training."""
+    from bfc.experiment.compare import parse_seeds
     from bfc.experiment.report import write_report
 
-    typer.echo(f"written {write_report(directory, evaluate=evaluate)}")
+    variant_names = [v.strip() for v in variants.split(",") if v.strip()] if variants is not None else None
+    seed_list = parse_seeds(seeds) if seeds is not None else None
+    typer.echo(f"written {write_report(directory, evaluate=evaluate, variants=variant_names, seeds=seed_list)}")
 
 
 @app.command("export")

@@ -37,6 +37,7 @@ import numpy as np
 from bfc.experiment import paper_metrics
 from bfc.experiment.labels import compare_command_line, display_path
 from bfc.experiment.runs import RunRecord, budget_of, collect_runs, read_compare
+from bfc.experiment.selection import select
 from bfc.experiment.statistics import (
     BOOT_SEED,
     CI,
@@ -249,14 +250,25 @@ def _headline(
     }
 
 
-def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
+def build_summary(
+    out_dir: Path, evaluate: bool = True, variants: list[str] | None = None, seeds: list[int] | None = None
+) -> dict[str, Any]:
     """Every number of the report (JSON-ready once NaN is mapped to null).
 
+    Args:
+        out_dir: The compare directory.
+        evaluate: Evaluate finished runs that have no evaluation yet.
+        variants: Report these variants instead of the ones compare.json lists (:mod:`bfc.experiment.selection`).
+        seeds: Report these seeds instead of the ones compare.json lists.
+
     Raises:
-        BfcError: Not a compare directory.
+        BfcError: Not a compare directory, or a selected variant with no runs in it.
     """
-    compare = read_compare(out_dir)
+    listed = read_compare(out_dir)
+    compare = select(listed, out_dir, variants, seeds)
     records = collect_runs(out_dir, compare, evaluate)
+    if "selection" in compare:
+        compare["selection"]["spec_files"] = _unlisted_spec_files(records, listed)
     variants = list(compare["variants"])
     reference = REFERENCE if REFERENCE in variants else variants[0]
     budget = budget_of(compare, records)
@@ -319,7 +331,7 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
         "algo": (_first(records, "trainer") or {}).get("algo"),
         "versions": _first(records, "versions") or {},
         "compare": compare,
-        "command": compare_command_line(compare, out_dir),
+        "command": compare_command_line(listed, out_dir),
         "budget": budget,
         "seeds": [int(s) for s in compare["seeds"]],
         "variants": variants,
@@ -353,6 +365,16 @@ def build_summary(out_dir: Path, evaluate: bool = True) -> dict[str, Any]:
         if mode == "stabilise"
         else {},
     }
+
+
+def _unlisted_spec_files(records: list[RunRecord], listed: dict[str, Any]) -> dict[str, str]:
+    """File name of the spec each selected variant that the last compare did not list trained from (run.json)."""
+    names: dict[str, str] = {}
+    for r in records:
+        spec_file = r.info.get("spec_file")
+        if r.variant not in listed["variants"] and r.variant not in names and isinstance(spec_file, str):
+            names[r.variant] = Path(spec_file).name
+    return names
 
 
 def _jsonable(obj: Any) -> Any:  # a JSON-like tree

@@ -46,23 +46,27 @@ __all__ = [
 ]
 
 
-def write_report(out_dir: Path, evaluate: bool = True) -> Path:
+def write_report(
+    out_dir: Path, evaluate: bool = True, variants: list[str] | None = None, seeds: list[int] | None = None
+) -> Path:
     """Write ``report.md``, ``summary.json`` and the plots of a ``bfc compare`` directory.
 
     Args:
         out_dir: The compare directory.
         evaluate: Evaluate finished runs that have no ``eval/summary.json`` yet (a failure is marked, per run).
+        variants: Report these variants, not the ones compare.json lists (:mod:`bfc.experiment.selection`).
+        seeds: Report these seeds, not the ones compare.json lists.
 
     Returns:
         The path of ``report.md``.
 
     Raises:
-        BfcError: Not a compare directory.
+        BfcError: Not a compare directory, or a selected variant with no runs in it.
     """
     from bfc.store.atomic import atomic_write_text
 
     out_dir = Path(out_dir)
-    summary = build_summary(out_dir, evaluate)
+    summary = build_summary(out_dir, evaluate, variants, seeds)
     write_plots(summary, out_dir)
     atomic_write_text(out_dir / "summary.json", summary_json(summary))
     report = out_dir / "report.md"

@@ -327,17 +327,39 @@ def _arms_note(compare: dict[str, Any]) -> str:
     return "".join(f"; the {kernel} arm from `{display_path(arm)}`, as written" for kernel, arm in arms.items())
 
 
+def _report_command(s: dict[str, Any]) -> str:
+    """``bfc report DIR``, with the ``--variants``/``--seeds`` it was drawn with when they were given."""
+    selection = s["compare"].get("selection")
+    cmd = ["bfc", "report", s["dir"]]
+    if selection is not None:
+        cmd += ["--variants", ",".join(s["variants"]), "--seeds", format_seeds(s["seeds"])]
+    return shlex.join(cmd)
+
+
+def _selection_note(compare: dict[str, Any]) -> list[str]:
+    """The line saying a report covers other runs than the last compare listed (empty without a selection)."""
+    selection = compare.get("selection")
+    if selection is None:
+        return []
+    listed = f"variants {', '.join(selection['listed_variants'])}, seeds {format_seeds(selection['listed_seeds'])}"
+    specs = "".join(f"; the {v} runs trained from `{name}` (their run.json)"
+                    for v, name in (selection.get("spec_files") or {}).items())  # fmt: skip
+    return [f"- Selection: drawn over the variants and seeds above (`bfc report --variants/--seeds`); the last "
+            f"`bfc compare` into this directory, the first command above, listed {listed}{specs}"]  # fmt: skip
+
+
 def render_report_markdown(s: dict[str, Any]) -> str:
     """The text of ``report.md`` from :func:`build_summary`'s result."""
     spec = s["spec"] or "?"
     lines = [f"# bfc comparison: {s['env_id'] or 'unknown env'}, spec `{Path(spec).name}`", "",
-             "Produced by:", "", "```sh", s["command"], f"bfc report {shlex.quote(s['dir'])}", "```", "",
+             "Produced by:", "", "```sh", s["command"], _report_command(s), "```", "",
              f"- Spec: `{spec}`" + _arms_note(s["compare"]),
              f"- Algorithm: {s['algo'] or '?'}",
              f"- Budget: {s['budget']:,} env steps per run"
              + ("" if s["compare"].get("timesteps") else " (the spec's; no --timesteps)"),
              f"- Seeds: {format_seeds(s['seeds'])} ({len(s['seeds'])} per variant)",
-             f"- Variants: {', '.join(s['variants'])} (reference: {s['reference']})", ""]  # fmt: skip
+             f"- Variants: {', '.join(s['variants'])} (reference: {s['reference']})",
+             *_selection_note(s["compare"]), ""]  # fmt: skip
     lines += _status_section(s) + [""] + _table_section(s) + [""] + _plots_section(s)
     lines += ["## Versions", "", "| package | version |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in s["versions"].items()] or ["| (no run.json) | |"]

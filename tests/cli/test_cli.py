@@ -481,3 +481,17 @@ def test_physics_backend_on_an_env_without_one_is_a_user_error(
     text = CARTPOLE_SPEC.replace("env: CartPole-v1", env_line)
     message = user_error(compile_text(runner, tmp_path, text)[0])
     assert "env.backend" in message and "spec.yaml" in message
+
+
+def test_report_of_a_variant_with_no_runs_is_a_user_error(
+    runner: CliRunner, tmp_path: Path, user_error: UserError
+) -> None:
+    from tests.experiment.test_report import make_walker_dir
+
+    out = make_walker_dir(tmp_path / "cmp")
+    before = sorted(p.relative_to(out) for p in out.rglob("*"))
+    message = user_error(runner.invoke(app, ["report", str(out), "--variants", "vanilla,sac", "--no-evaluate"]))
+    assert "--variants" in message and "sac" in message and "exponential, quadratic, vanilla" in message
+    assert sorted(p.relative_to(out) for p in out.rglob("*")) == before  # no report, nothing written
+    message = user_error(runner.invoke(app, ["report", str(out), "--seeds", "2-1", "--no-evaluate"]))
+    assert "--seeds" in message

@@ -509,3 +509,38 @@ def test_recovered_angle_stops_at_the_first_failed_start_outwards() -> None:
     assert recovered_angle(angles, [True] * 7) == pytest.approx(0.3)
     assert recovered_angle(angles, [True, True, True, True, True, False, True]) == pytest.approx(0.1)  # 0.3 ignored
     assert recovered_angle(angles, [True, True, True, False, True, True, True]) == 0.0
+
+
+def test_a_report_can_be_drawn_over_runs_the_last_compare_did_not_list(walker_dir: Path) -> None:
+    """A comparison grown in steps: the last compare listed vanilla seeds 0-1; quadratic runs are on disk too."""
+    write_compare(walker_dir, ["vanilla"], [0, 1])
+    listed = (walker_dir / "compare.json").read_text()
+    run_json = walker_dir / "quadratic" / "seed_0" / "run.json"
+    run_json.write_text(json.dumps(json.loads(run_json.read_text()) | {"spec_file": "/elsewhere/fake-quad.yaml"}))
+    s = build_summary(walker_dir, evaluate=False, variants=["vanilla", "quad"], seeds=[0, 1, 2])
+    assert s["variants"] == ["vanilla", "quadratic"] and s["seeds"] == [0, 1, 2]
+    # The quadratic numbers are those of the full fixture's report: seed 2 is still running, so seeds 0-1 count.
+    rel = s["table"]["quadratic"]["relative_actuation_coefficient"]
+    assert rel["mean"] == pytest.approx(np.mean(EVAL_AC["quadratic"][:2]) / np.mean(EVAL_AC["vanilla"]))
+    # The command shown is the compare that was run, and the report command carries the selection.
+    assert "--seeds 0,1 --variants vanilla " in s["command"]
+    text = render_report_markdown(s)
+    assert f"bfc report {s['dir']} --variants vanilla,quadratic --seeds 0-2" in text
+    assert "listed variants vanilla, seeds 0,1; the quadratic runs trained from `fake-quad.yaml`" in text
+    assert (walker_dir / "compare.json").read_text() == listed
+
+
+def test_a_report_without_a_selection_says_nothing_about_one(walker_report: tuple[Path, dict[str, Any]]) -> None:
+    out, summary = walker_report
+    text = (out / "report.md").read_text()
+    assert "Selection:" not in text and "selection" not in summary["compare"]
+    assert f"\nbfc report {summary['dir']}\n" in text
+
+
+@pytest.mark.parametrize("variant", ["nope", "..", "../cmp", "seed_0"])
+def test_a_selected_variant_must_have_runs_in_the_directory(walker_dir: Path, variant: str) -> None:
+    from bfc.errors import BfcError
+
+    with pytest.raises(BfcError) as e:
+        build_summary(walker_dir, evaluate=False, variants=["vanilla", variant])
+    assert e.value.field == "--variants" and "exponential, quadratic, vanilla" in (e.value.fix or "")
