@@ -52,10 +52,17 @@ def find_runs(screen: Path) -> dict[str, list[RunRecord]]:
 def describe(record: RunRecord) -> dict[str, Any]:
     """Kernel, hdot and weight of a run (from its lock), or ``vanilla`` for a run trained without shaping."""
     if not record.info.get("shaping", False):
-        return {"kernel": REFERENCE, "hdot": "", "weight": "", "a": ""}
+        return {"kernel": REFERENCE, "hdot": "", "weight": "", "a": "", "b": ""}
     barrier = read_lock(record.root / "lock.json").barriers[0]
     weight = f"auto ({barrier.weight:.3g})" if barrier.calibration is not None else barrier.weight
-    return {"kernel": barrier.kernel, "hdot": barrier.hdot, "weight": weight, "a": barrier.params.get("a")}
+    params = barrier.params
+    return {
+        "kernel": barrier.kernel,
+        "hdot": barrier.hdot,
+        "weight": weight,
+        "a": params.get("a"),
+        "b": params.get("b", ""),
+    }
 
 
 def _mean(records: list[RunRecord], key: str) -> float:
@@ -82,7 +89,10 @@ def screen_rows(points: dict[str, list[RunRecord]]) -> list[dict[str, Any]]:
             "return_std": float(np.std(returns, ddof=1)) if len(runs) > 1 else math.nan,
             "relative_return": float(np.mean(returns)) / ref_return if ref_return else math.nan,
             "relative_actuation": relative["mean"], "relative_actuation_ci": [relative["ci_low"], relative["ci_high"]],
-            "mean_velocity": _mean(runs, "mean_velocity"), "violation_fraction": _mean(runs, "violation_fraction"),
+            # Vanilla's eval scores it under the barrier of the spec it was given, which is no point's: left out.
+            "return_barrier": math.nan if kinds[name]["kernel"] == REFERENCE else _mean(runs, "return_barrier"),
+            "mean_velocity": _mean(runs, "mean_velocity"),
+            "violation_fraction": _mean(runs, "violation_fraction"),
             "action_change": _mean(runs, "action_change"),
             "wall_time_min": float(np.mean([as_float(r.info.get("wall_time_s")) for r in runs])) / 60,
         })  # fmt: skip
@@ -111,18 +121,22 @@ def markdown(screen: Path, rows: list[dict[str, Any]], chosen: dict[str, str]) -
              "Every evaluated run under this directory (`python benchmarks/screen_table.py "
              f"{screen.as_posix()}`); eval = deterministic episodes of the final policy. Relative figures are "
              "against vanilla; the actuation coefficient is pooled (mean E / mean v²) with a 95% bootstrap CI "
-             "over runs. Pick per kernel: the highest mean eval return over ≥ 2 seeds.", "",
-             "| point | kernel | a | hdot | weight | seeds | steps | return (mean ± std) | return / vanilla "
-             "| act. coeff. / vanilla [95% CI] | velocity | violations | action change | min per run |",
-             "|---|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+             "over runs. Pick per kernel: the highest mean eval return over ≥ 2 seeds. Barrier return: Σ r_BF "
+             "over an eval episode under the run's own barrier (none for vanilla), beside the task return.", "",
+             "| point | kernel | a | b | hdot | weight | seeds | steps | return (mean ± std) | return / vanilla "
+             "| barrier return | act. coeff. / vanilla [95% CI] | velocity | violations | action change "
+             "| min per run |",
+             "|---|---|---:|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     for r in rows:
         low, high = r["relative_actuation_ci"]
         mark = " **(pick)**" if r["point"] in chosen.values() else ""
         lines.append(
-            f"| `{r['point']}`{mark} | {r['kernel']} | {_fmt(r['a'])} | {r['hdot']} | {_fmt(r['weight'])} "
+            f"| `{r['point']}`{mark} | {r['kernel']} | {_fmt(r['a'])} | {_fmt(r['b'])} | {r['hdot']} "
+            f"| {_fmt(r['weight'])} "
             f"| {','.join(map(str, r['seeds']))} | {','.join(map(str, r['timesteps']))} "
             f"| {r['return_mean']:.0f} ± {_fmt(r['return_std'], 3)} | {_fmt(r['relative_return'])} "
-            f"| {_fmt(r['relative_actuation'])} [{_fmt(low)}, {_fmt(high)}] | {_fmt(r['mean_velocity'])} "
+            f"| {_fmt(r['return_barrier'])} | {_fmt(r['relative_actuation'])} [{_fmt(low)}, {_fmt(high)}] "
+            f"| {_fmt(r['mean_velocity'])} "
             f"| {_fmt(r['violation_fraction'])} | {_fmt(r['action_change'])} | {r['wall_time_min']:.0f} |"
         )
     lines += ["", "Picks: " + (", ".join(f"{k}: `{v}`" for k, v in chosen.items()) or "none yet") + "."]

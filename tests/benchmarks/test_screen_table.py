@@ -69,3 +69,14 @@ def test_a_point_with_one_seed_is_shown_but_not_picked(screen: Path) -> None:
 def test_a_screen_without_runs_is_refused(tmp_path: Path) -> None:
     with pytest.raises(SystemExit, match="no evaluated run"):
         _module().main([str(tmp_path)])
+
+
+def test_the_table_shows_b_and_the_barrier_return(screen: Path) -> None:
+    module = _module()
+    rows = {row["point"]: row for row in module.screen_rows(module.find_runs(screen))}
+    point = "exponential-a0.01/points/delta.a=0.01,hdot=difference,weight=1"
+    assert rows[point]["b"] == 10.0 and rows["quadratic/points/delta.a=0.03,hdot=difference,weight=1"]["b"] == ""
+    barrier = [json.loads(p.read_text())["mean"]["return_barrier"]
+               for p in sorted((screen / point).glob("seed_*/eval/summary.json"))]  # fmt: skip
+    assert rows[point]["return_barrier"] == pytest.approx(np.mean(barrier))
+    assert np.isnan(rows["vanilla/vanilla"]["return_barrier"])
