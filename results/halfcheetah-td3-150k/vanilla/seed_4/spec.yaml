@@ -1,0 +1,27 @@
+# HalfCheetah-v5 with an exponential barrier on every actuated joint angle, bounds
+# from the env's own MuJoCo model (jnt_range), mapped to observation indices by bfc from qpos/qvel addresses.
+# The root joints (rootx, rootz, rooty) are unactuated and unlimited, so they are left out.
+env: HalfCheetah-v5
+robot: env
+barriers:
+  - name: joint_angles
+    type: exponential
+    joints: ["b*", "f*"]
+    bounds: {from: robot, soft_factor: 1.0, margin: 0.0}
+    # delta.a and hdot from the TD3 delta screen (results/halfcheetah-screen/screen.md: 2 seeds x 60k steps per
+    # point, a in {0.003, 0.01, 0.03} x hdot in {analytic, difference}, weight 1, and weight: auto): a = 0.01 with
+    # the difference rate had the highest eval return, 4,447 +- 463 against vanilla's 4,112 +- 332, at 0.86
+    # [0.55, 1.29] of vanilla's actuation coefficient. The difference rate beat the analytic one at every a
+    # (by 285-931 in return); weight: auto (0.04 here) returned 3,233. The screen ran from screened-exp.yaml there.
+    delta: {a: 0.01, b: 10.0}
+    gamma: 1.0
+    hdot: difference
+    nominal_check: error
+# TD3 as in the paper; hyperparameters from rl-baselines3-zoo (MuJoCo TD3: 10k random warm-up steps, Gaussian
+# exploration noise 0.1, SB3 defaults otherwise: lr 1e-3, batch 256, net [400, 300]).
+trainer:
+  algo: sb3.td3
+  timesteps: 1000000
+  checkpoint_every: 10000
+  action_noise: 0.1
+  hyperparameters: {learning_starts: 10000, batch_size: 256, learning_rate: 0.001, buffer_size: 1000000}
