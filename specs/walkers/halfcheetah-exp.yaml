@@ -13,6 +13,8 @@ barriers:
     # the difference rate had the highest eval return, 4,447 +- 463 against vanilla's 4,112 +- 332, at 0.86
     # [0.55, 1.29] of vanilla's actuation coefficient. The difference rate beat the analytic one at every a
     # (by 285-931 in return); weight: auto (0.04 here) returned 3,233. The screen ran from screened-exp.yaml there.
+    # Confirmed at 150k steps over 5 seeds (results/halfcheetah-td3-150k/report.md): 0.79 [0.51, 1.20] of
+    # vanilla's actuation coefficient at an eval return of 6,897 +- 908 against 6,256 +- 637.
     delta: {a: 0.01, b: 10.0}
     gamma: 1.0
     hdot: difference

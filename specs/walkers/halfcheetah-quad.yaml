@@ -13,6 +13,8 @@ barriers:
     # 3,850 +- 639 against a = 0.01's 3,739 +- 770, both below vanilla's 4,112 +- 332, at 1.24 [0.81, 1.95] of
     # vanilla's actuation coefficient. The exponential barrier did better there (specs/walkers/halfcheetah-exp.yaml).
     # The screen ran from screened-quad.yaml there.
+    # Confirmed at 150k steps over 5 seeds (results/halfcheetah-td3-150k/report.md): 0.94 [0.65, 1.31] of
+    # vanilla's actuation coefficient at an eval return of 6,184 +- 825 against 6,256 +- 637.
     delta: {a: 0.03}
     gamma: 1.0
     hdot: difference
