@@ -257,10 +257,11 @@ run halfcheetah-td3-150k-seed3-ve 55 compare specs/walkers/halfcheetah-exp.yaml 
 run halfcheetah-td3-150k-seed4-ve 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,exponential --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
 run halfcheetah-td3-150k-seed4 55 compare specs/walkers/halfcheetah-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --arm quadratic=specs/walkers/halfcheetah-quad.yaml --timesteps 150000 --jobs 2 --out "$out/halfcheetah-td3-150k"
 # The HalfCheetah screen varied only a, at b = 10; there the barrier's eval return is 33-36 (exponential, a = 0.01)
-# against a task return of 5,100-8,100 at 150k steps, and the cheetahs spend 60-80% of their steps with a joint up to
-# 0.16-0.19 rad past its bound (results/halfcheetah-td3-150k). At 0.19 rad past, b = 10 charges
+# against a task return of 5,100-8,100 at 150k steps, and the cheetahs spend 40-86% of their eval steps with a joint
+# past its bound, by up to 0.16-0.19 rad (results/halfcheetah-td3-150k). At 0.19 rad past, b = 10 charges
 # a (e^(0.19 b) - 1) = 0.06 a step (a = 0.01); b = 20, 0.44; b = 40, 20: against a task reward of 5-8 a step. The
 # pick's a and rate at b in {20, 40}, as the a screen ran (2 seeds, 60k steps; b = 10 is its point already), ~50 min.
+# It took 30 min on 2026-12-24; both returned less than b = 10 and vanilla (results/halfcheetah-screen/screen.md).
 run halfcheetah-screen-exp-b 50 sweep results/halfcheetah-screen/screened-exp.yaml --param delta.a=0.01 --param delta.b=20,40 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-b"
 # Ant at 10M steps with PPO: the 10M recipe and the pairs of the HalfCheetah PPO items above.
 run ant-ppo10m-seed0 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
