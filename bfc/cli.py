@@ -336,6 +336,11 @@ _PendingOption = Annotated[
 ]
 
 
+def _comma_list(text: str) -> list[str]:
+    """Split a comma-separated option ("a, b,,c") into its non-empty, stripped items."""
+    return [item.strip() for item in text.split(",") if item.strip()]
+
+
 def _echo_lines(lines: list[str]) -> None:
     for line in lines:
         typer.echo(line)
@@ -375,7 +380,7 @@ def compare_command(
     from bfc.train.deadline import EXIT_DEADLINE, parse_stop_at
 
     out = out or Path("runs") / f"compare-{spec.stem}"
-    variant_names = [v.strip() for v in variants.split(",") if v.strip()]
+    variant_names = _comma_list(variants)
     arms = parse_arms(arm or [])
     if pending:
         from bfc.experiment.pending import compare_pending
@@ -500,7 +505,7 @@ def report_command(
     from bfc.experiment.compare import parse_seeds
     from bfc.experiment.report import write_report
 
-    variant_names = [v.strip() for v in variants.split(",") if v.strip()] if variants is not None else None
+    variant_names = _comma_list(variants) if variants is not None else None
     seed_list = parse_seeds(seeds) if seeds is not None else None
     typer.echo(f"written {write_report(directory, evaluate=evaluate, variants=variant_names, seeds=seed_list)}")
 
@@ -517,7 +522,7 @@ def export_command(
     """Export RUN's policy (normalizer folded in) as TorchScript and ONNX, with a manifest.json for deploy."""
     from bfc.deploy.export import export_run
 
-    bundle = export_run(run, out_dir=output, formats=tuple(f.strip() for f in formats.split(",") if f.strip()))
+    bundle = export_run(run, out_dir=output, formats=tuple(_comma_list(formats)))
     typer.echo(f"bundle written to {bundle}")
 
 
