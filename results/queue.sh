@@ -28,6 +28,12 @@
 # minutes away. The first item stopped so ends the queue ("carry" line); the next session's queue, on this machine,
 # resumes it from those checkpoints. On a fresh machine its runs start again, as without QUEUE_CARRY. Items that
 # would not end are then still started, so none is skipped for being longer than a session.
+# QUEUE_FOLLOW=1 makes a running queue take up new commits, so that an item is added by committing it: before
+# each item (when no command of the queue runs), a checkout whose HEAD is no longer the snapshot's commit gets a new
+# snapshot of HEAD (SNAPSHOT_DIR-<commit>; the old one goes if the queue made it) and the queue starts over from
+# HEAD's results/queue.sh with the same deadline and settings ("follow" line). Finished items are then checked
+# again (with QUEUE_SKIP_FINISHED=1, about 2 minutes for the whole queue). A HEAD whose queue.sh bash cannot parse
+# is not followed. Every commit counts, results too: commit a batch of them, not file by file.
 #
 # It trains from a snapshot of the committed code (git archive HEAD into SNAPSHOT_DIR, default
 # /tmp/bfc-queue-snapshot, made once), so editing bfc/ while it runs does not change a batch half-way.
@@ -89,6 +95,13 @@ if ! [[ "$carry_min" =~ ^[0-9]+$ ]]; then
   echo "queue.sh: QUEUE_CARRY_MIN='$carry_min' is not a whole number of minutes; give e.g. QUEUE_CARRY_MIN=10" >&2
   exit 2
 fi
+case "${QUEUE_FOLLOW:-0}" in
+  0 | 1) ;;
+  *) echo "queue.sh: QUEUE_FOLLOW='$QUEUE_FOLLOW' is neither 0 nor 1; give QUEUE_FOLLOW=1 to take up new commits between items" >&2
+     exit 2;;
+esac
+# The commit the queue's items come from: the snapshot's, or (a snapshot made by hand) the checkout's HEAD now.
+queue_commit=$(cat "$snap/COMMIT" 2>/dev/null || git -C "$repo" rev-parse HEAD 2>/dev/null || echo unknown)
 carried=""  # the item stopped for the deadline (QUEUE_CARRY=1): nothing starts after it
 skipped_outs=" "
 
@@ -110,6 +123,39 @@ _ceil_minutes() {  # _ceil_minutes M F: ceil(M x F)
   awk -v m="$1" -v f="$2" 'BEGIN { x = m * f; c = int(x); if (c < x) c++; print c }'
 }
 
+_follow() {  # between items, with QUEUE_FOLLOW=1: exec HEAD's queue.sh on a snapshot of HEAD if the checkout moved on
+  [ "${QUEUE_FOLLOW:-0}" = 1 ] || return 0
+  local head next script
+  head=$(git -C "$repo" rev-parse HEAD 2>/dev/null) || return 0
+  [ "$head" = "$queue_commit" ] && return 0
+  if [ -n "$until_epoch" ] && [ "$(date +%s)" -ge "$until_epoch" ]; then
+    return 0  # past the deadline nothing more starts, so there is nothing to follow for
+  fi
+  script=$(mktemp "${TMPDIR:-/tmp}/bfc-queue-XXXXXX.sh")
+  if ! git -C "$repo" show "$head:results/queue.sh" > "$script" 2>/dev/null || ! bash -n "$script" 2>/dev/null; then
+    echo "== $(date -Is) not following $head: its results/queue.sh is missing or does not parse; going on with $queue_commit"
+    queue_commit=$head  # say it once, not before every item
+    rm -f "$script"
+    return 0
+  fi
+  next="${snap%/}-${head:0:12}"
+  if [ "$(cat "$next/COMMIT" 2>/dev/null)" != "$head" ]; then
+    if ! (set -o pipefail; mkdir -p "$next" && git -C "$repo" archive "$head" bfc specs robots pyproject.toml | tar x -C "$next"); then
+      echo "== $(date -Is) not following $head: its snapshot $next could not be made; going on with $queue_commit"
+      queue_commit=$head
+      rm -f "$script"
+      return 0
+    fi
+    echo "$head" > "$next/COMMIT"  # last: a snapshot with COMMIT is complete
+  fi
+  echo "== $(date -Is) follow $head: the checkout moved on from $queue_commit; the queue starts over from its results/queue.sh on $next"
+  # Only a snapshot this script made (it wrote COMMIT) is removed; no command runs from it between items.
+  [ -f "$snap/COMMIT" ] && rm -rf "$snap"
+  [ -n "$until_epoch" ] && export QUEUE_UNTIL="@$until_epoch"  # the same deadline, not "+150 min" from now
+  export BFC_REPO="$repo" QUEUE_SLOWDOWN="$slowdown" QUEUE_CARRY="$carry" QUEUE_CARRY_MIN="$carry_min"
+  exec bash "$script" "$next"
+}
+
 run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logged to results/NAME.compare.log
   local name=$1 quiet=$2 minutes part=1 left asked=no
   minutes=$(_ceil_minutes "$quiet" "$slowdown")
@@ -123,6 +169,7 @@ run() {  # run NAME MINUTES BFC-ARGS...: one bfc command from the snapshot, logg
     echo "== $(date -Is) skip $name: $carried stopped for the deadline"
     return
   fi
+  _follow
   if [[ "$skipped_outs" == *" $out_dir "* ]]; then
     echo "== $(date -Is) skip $name: it builds on a skipped item with the same --out"
     return

@@ -107,7 +107,8 @@ def test_each_paired_item_adds_two_runs_and_the_last_is_the_whole_comparison(
 # The stub python: `... --pending` prints a pending run unless the command line holds a line of $QUEUE_DONE (then
 # nothing: every run finished), or fails when $QUEUE_DONE is "fail"; where it holds a line of $QUEUE_PART, two runs
 # stopped part-way (the slower with a quarter of its steps left); any other call is recorded in $QUEUE_CALLS, and
-# exits 75 (bfc's code for trainings stopped by --stop-at) where the command line holds a line of $QUEUE_STOP.
+# exits 75 (bfc's code for trainings stopped by --stop-at) where the command line holds a line of $QUEUE_STOP. The
+# first recorded call runs the shell script $QUEUE_HOOK, if given (e.g. a commit made while an item trains).
 _STUB = """#!/bin/sh
 case " $* " in
   *" --pending "*)
@@ -121,6 +122,7 @@ case " $* " in
     echo "vanilla/seed_0: missing"; exit 0;;
 esac
 echo "$@" >> "$QUEUE_CALLS"
+[ -n "$QUEUE_HOOK" ] && [ ! -e "$QUEUE_HOOK.ran" ] && { : > "$QUEUE_HOOK.ran"; sh "$QUEUE_HOOK" || exit 3; }
 [ -n "$QUEUE_STOP" ] && echo "$*" | grep -qF -f "$QUEUE_STOP" && exit 75
 exit 0
 """
@@ -143,9 +145,10 @@ def _run_queue(
     ``bin_dir``: a directory put first on ``PATH`` (stub commands).
     ``part``: the file of command-line fragments whose items the stub's ``--pending`` calls stopped part-way.
     ``extra_env``: more variables (``QUEUE_CARRY``, ``QUEUE_STOP``: the fragments of items the stub stops with 3).
+    ``repo`` (``tmp_path / "repo"``) may exist already, e.g. as a git checkout (see ``_git_checkout``).
     """
     repo = tmp_path / "repo"
-    (repo / "results").mkdir(parents=True)
+    (repo / "results").mkdir(parents=True, exist_ok=True)
     stub = repo / ".venv" / "bin" / "python"
     stub.parent.mkdir(parents=True)
     stub.write_text(_STUB)
@@ -154,7 +157,8 @@ def _run_queue(
     (snapshot / "bfc").mkdir(parents=True)  # an existing snapshot: nothing is archived
     env = os.environ | {"BFC_REPO": str(repo), "QUEUE_UNTIL": until, "QUEUE_CALLS": str(tmp_path / "calls"),
                         "QUEUE_DONE": done or "", "QUEUE_PART": part or ""}  # fmt: skip
-    for name in ("QUEUE_SLOWDOWN", "QUEUE_SKIP_FINISHED", "QUEUE_CARRY", "QUEUE_CARRY_MIN", "QUEUE_STOP"):
+    for name in ("QUEUE_SLOWDOWN", "QUEUE_SKIP_FINISHED", "QUEUE_CARRY", "QUEUE_CARRY_MIN", "QUEUE_STOP",
+                 "QUEUE_FOLLOW", "QUEUE_HOOK"):  # fmt: skip
         env.pop(name, None)
     env |= extra_env or {}
     if skip_finished is not None:
@@ -376,3 +380,74 @@ def test_carry_starts_what_would_not_end_gives_the_deadline_as_stop_at_and_ends_
 def test_an_unreadable_carry_is_refused(tmp_path: Path, until: str, env: dict[str, str], message: str) -> None:
     done = _run_queue(tmp_path, until, extra_env=env)
     assert done.returncode == 2 and message in done.stderr and not (tmp_path / "calls").exists()
+
+
+def _git(repo: Path, *args: str) -> str:
+    env = os.environ | {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t",
+                        "GIT_COMMITTER_EMAIL": "t@t"}  # fmt: skip
+    return subprocess.run(["git", "-C", str(repo), *args], env=env, check=True, capture_output=True, text=True).stdout
+
+
+def _git_checkout(tmp_path: Path) -> Path:
+    """``tmp_path / "repo"``: a git checkout with the real queue.sh and what a snapshot archives, one commit."""
+    repo = tmp_path / "repo"
+    for path in ("bfc/__init__.py", "specs/x.yaml", "robots/x.xml", "pyproject.toml"):
+        (repo / path).parent.mkdir(parents=True, exist_ok=True)
+        (repo / path).write_text("", encoding="utf-8")
+    (repo / "results").mkdir()
+    shutil.copy(QUEUE, repo / "results" / "queue.sh")
+    (repo / ".gitignore").write_text(".venv/\n", encoding="utf-8")
+    _git(repo, "init", "-q")
+    _git(repo, "add", "-A")
+    _git(repo, "commit", "-qm", "start")
+    return repo
+
+
+def _hook_committing(tmp_path: Path, queue_text: str) -> Path:
+    """A ``QUEUE_HOOK`` script that commits ``queue_text`` as the checkout's results/queue.sh."""
+    (tmp_path / "next-queue.sh").write_text(queue_text, encoding="utf-8")
+    hook = tmp_path / "hook.sh"
+    hook.write_text(
+        f"set -e\ncp {tmp_path / 'next-queue.sh'} {tmp_path / 'repo' / 'results' / 'queue.sh'}\n"
+        f"cd {tmp_path / 'repo'} && git -c user.name=t -c user.email=t@t commit -qam 'queue: one more item'\n",
+        encoding="utf-8",
+    )
+    return hook
+
+
+def test_follow_takes_up_a_commit_made_while_an_item_runs(tmp_path: Path) -> None:
+    # QUEUE_FOLLOW=1: the first item's training commits a queue.sh with another item; before the next item the queue
+    # makes a snapshot of the new HEAD and starts over from its queue.sh, with the same deadline.
+    repo = _git_checkout(tmp_path)
+    header = QUEUE.read_text(encoding="utf-8").split('\nout="results"\n')[0]
+    item = 'run followed-item 1 compare specs/x.yaml --seeds 0 --variants vanilla --jobs 2 --out "$out/followed"'
+    followed = f'{header}\nout="results"\n{item}\n'
+    hook = _hook_committing(tmp_path, followed)
+    ran = _run_queue(tmp_path, "+600 min", extra_env={"QUEUE_FOLLOW": "1", "QUEUE_HOOK": str(hook)})
+    assert ran.returncode == 0, ran.stderr
+    head = _git(repo, "rev-parse", "HEAD").strip()
+    first = _items()[0][0]
+    assert re.findall(r"start ([a-z0-9.-]+) ", ran.stdout) == [first, "followed-item"]
+    assert f"follow {head}: the checkout moved on from " in ran.stdout
+    calls = (tmp_path / "calls").read_text().splitlines()
+    assert len(calls) == 2 and " --out results/followed" in calls[1]
+    deadlines = re.findall(r"== items must end by (\S+)", ran.stdout)
+    assert len(deadlines) == 2 and deadlines[0] == deadlines[1]
+    snapshot = tmp_path / f"snapshot-{head[:12]}"
+    assert (snapshot / "COMMIT").read_text().strip() == head and (snapshot / "bfc" / "__init__.py").is_file()
+    assert (snapshot / "results").resolve() == (repo / "results").resolve()
+    assert (tmp_path / "snapshot" / "bfc").is_dir()  # made by hand (no COMMIT), so not the queue's to remove
+
+
+def test_follow_does_not_take_up_a_queue_that_does_not_parse(tmp_path: Path) -> None:
+    _git_checkout(tmp_path)
+    hook = _hook_committing(tmp_path, "run (\n")
+    ran = _run_queue(tmp_path, "+600000 min", extra_env={"QUEUE_FOLLOW": "1", "QUEUE_HOOK": str(hook)})
+    assert ran.returncode == 0, ran.stderr
+    assert re.findall(r"start ([a-z0-9.-]+) ", ran.stdout) == [name for name, _, _ in _items()]
+    assert ran.stdout.count("not following ") == 1 and "does not parse" in ran.stdout
+
+
+def test_an_unreadable_follow_is_refused(tmp_path: Path) -> None:
+    done = _run_queue(tmp_path, "+60 min", extra_env={"QUEUE_FOLLOW": "yes"})
+    assert done.returncode == 2 and "QUEUE_FOLLOW='yes'" in done.stderr and not (tmp_path / "calls").exists()
