@@ -214,8 +214,11 @@ def _paper_section(
     runs = [r for rs in finished.values() for r in rs]
     source = "periodic evaluations" if runs and all(r.evals for r in runs) else "training episodes"
     points = {v: [_velocity_energy_points(r, source) for r in rs] for v, rs in finished.items()}
+    pooled = paper_metrics.pooled_actuation(episodes, reference, bootstrap_rng)
+    for v, rs in evaluated.items():  # name each run's own coefficient by its seed, for the per-seed table
+        pooled[v]["per_seed"] = {str(r.seed): value for r, value in zip(rs, pooled[v].pop("per_run"), strict=True)}
     return {
-        "pooled_actuation": paper_metrics.pooled_actuation(episodes, reference, bootstrap_rng),
+        "pooled_actuation": pooled,
         "matched_velocity": paper_metrics.matched_velocity(points, reference, bootstrap_rng, source),
     }
 

@@ -258,7 +258,8 @@ def pooled_actuation(
 
     Returns:
         Per variant: ``pooled`` (``mean E / mean v^2``), ``mean_energy``, ``mean_velocity_sq``, ``runs``,
-        ``episodes`` and ``relative`` (ratio to the reference's pooled value, CI over runs).
+        ``episodes``, ``relative`` (ratio to the reference's pooled value, CI over runs) and ``per_run`` (each run's
+        own ``mean E / mean v^2`` over its episodes, in the order of ``episodes``).
     """
     ref = episodes.get(reference, [])
     out: dict[str, Any] = {}
@@ -280,6 +281,7 @@ def pooled_actuation(
                 "runs": len(runs),
                 "episodes": int(energy.size),
                 "relative": _interval(point, low, high, n=len(runs), reference_n=len(ref)),
+                "per_run": [_pooled([run]) for run in runs],
             }
     return out
 

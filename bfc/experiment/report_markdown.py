@@ -214,6 +214,38 @@ def _matched_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _per_seed_section(s: dict[str, Any]) -> list[str]:
+    """Each run's pooled actuation coefficient, and its ratio to the same seed's reference run."""
+    pooled = (s.get("paper") or {}).get("pooled_actuation")
+    if not pooled:
+        return []
+    ref = s["reference"]
+    ref_seeds = pooled.get(ref, {}).get("per_seed", {})
+    seeds = sorted({int(k) for v in s["variants"] for k in pooled.get(v, {}).get("per_seed", {})})
+    if not seeds:
+        return []
+    lines = ["", "### Actuation coefficient per seed (eval episodes)", "",
+             "Each run's own mean E / mean v² over its eval episodes; in brackets, the ratio to the "
+             f"{ref} run of the same seed. The last column counts the seeds whose ratio is below 1 (lower is "
+             "better), of those with both runs.", "",
+             "| variant | " + " | ".join(f"seed {k}" for k in seeds) + " | below its seed's " + ref + " |",
+             "|---" * (len(seeds) + 2) + "|"]  # fmt: skip
+    for v in s["variants"]:
+        own = pooled.get(v, {}).get("per_seed")
+        if not own:
+            continue
+        cells, ratios = [], []
+        for k in seeds:
+            value, base = as_float(own.get(str(k))), as_float(ref_seeds.get(str(k)))
+            ratio = value / base if v != ref and math.isfinite(value) and math.isfinite(base) and base else math.nan
+            if math.isfinite(ratio):
+                ratios.append(ratio)
+            cells.append(_fmt(value) + (f" ({ratio:.2f})" if math.isfinite(ratio) else ""))
+        count = "–" if v == ref else f"{sum(r < 1 for r in ratios)} of {len(ratios)}"
+        lines.append(f"| {v} | " + " | ".join(cells) + f" | {count} |")
+    return lines
+
+
 _TRACKED = {
     "forward_velocity": ("v_x (m/s)", "abs(v_x − c_x)", "mean |v_x − c_x|", "(v_x, v_y, yaw rate)"),
     "attitude": ("(roll, pitch) (rad)", "abs((roll, pitch) − c)", "mean |(roll, pitch) − (c_roll, c_pitch)|",
@@ -308,7 +340,7 @@ def _table_section(s: dict[str, Any]) -> list[str]:
         f"- 95% CIs: percentile bootstrap over seeds, variant and {ref} resampled independently, {N_BOOT:,} "
         f"resamples (2,000 for the pooled and binned statistics), Generator seed {BOOT_SEED}.",
     ]
-    return lines + _matched_section(s) + _tracking_section(s)
+    return lines + _per_seed_section(s) + _matched_section(s) + _tracking_section(s)
 
 
 def _plots_section(s: dict[str, Any]) -> list[str]:

@@ -544,3 +544,28 @@ def test_a_selected_variant_must_have_runs_in_the_directory(walker_dir: Path, va
     with pytest.raises(BfcError) as e:
         build_summary(walker_dir, evaluate=False, variants=["vanilla", variant])
     assert e.value.field == "--variants" and "exponential, quadratic, vanilla" in (e.value.fix or "")
+
+
+def test_the_report_lists_each_runs_pooled_coefficient_and_its_ratio_to_the_same_seeds_vanilla(
+    walker_dir: Path,
+) -> None:
+    # Two eval episodes per run, (E, v) = (e1, 1) and (e2, 2): its own pooled coefficient is mean E / mean v² =
+    # (e1 + e2) / 2 / 2.5. Exponential seed 1 spends more than vanilla seed 1, seed 0 less; seed 2 is missing.
+    energies = {("vanilla", 0): (100, 400), ("vanilla", 1): (200, 300), ("exponential", 0): (50, 200),
+                ("exponential", 1): (400, 600)}  # fmt: skip
+    for (variant, seed), (e1, e2) in energies.items():
+        path = walker_dir / variant / f"seed_{seed}" / "eval" / "summary.json"
+        summary = json.loads(path.read_text())
+        summary["per_episode"] = [summary["mean"] | {"energy": e1, "mean_velocity": 1.0},
+                                  summary["mean"] | {"energy": e2, "mean_velocity": 2.0}]  # fmt: skip
+        path.write_text(json.dumps(summary))
+    write_report(walker_dir, evaluate=False)
+    per_seed = json.loads((walker_dir / "summary.json").read_text())["paper"]["pooled_actuation"]
+    assert per_seed["vanilla"]["per_seed"] == {"0": 100.0, "1": 100.0, "2": 100.0}  # seed 2: the fixture's 100 J, v 1
+    assert per_seed["exponential"]["per_seed"] == {"0": 50.0, "1": 200.0}
+    md = (walker_dir / "report.md").read_text()
+    assert "### Actuation coefficient per seed (eval episodes)" in md
+    assert "| variant | seed 0 | seed 1 | seed 2 | below its seed's vanilla |" in md
+    assert "| vanilla | 100.00 | 100.00 | 100.00 | – |" in md
+    row = next(line for line in md.splitlines() if line.startswith("| exponential | 50"))
+    assert row == "| exponential | 50.00 (0.50) | 200.00 (2.00) | – | 1 of 2 |"
