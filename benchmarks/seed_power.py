@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from bfc.experiment.statistics import bootstrap_ratio
+
 REFERENCE = "vanilla"
 BOOTSTRAP = 800
 """Bootstrap resamples per simulated future (the CI's ends move by about 0.01 between 800 and 10,000)."""
@@ -49,7 +51,7 @@ def per_seed_coefficients(summary: dict[str, Any]) -> dict[str, np.ndarray]:
 
 
 def ratio_ci(arm: np.ndarray, reference: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """95% percentile-bootstrap CIs of ``mean(arm) / mean(reference)``, one per future.
+    """95% percentile-bootstrap CIs of ``mean(arm) / mean(reference)``, one per future (the reports' own bootstrap).
 
     Args:
         arm: Shape ``[F, n]``: F futures of n runs each.
@@ -59,12 +61,8 @@ def ratio_ci(arm: np.ndarray, reference: np.ndarray, rng: np.random.Generator) -
     Returns:
         Shape ``[F, 2]``: each future's CI (low, high).
     """
-    futures = arm.shape[0]
-    ia = rng.integers(0, arm.shape[1], (futures, BOOTSTRAP, arm.shape[1]))
-    ib = rng.integers(0, reference.shape[1], (futures, BOOTSTRAP, reference.shape[1]))
-    rows = np.arange(futures)[:, None, None]
-    ratios = arm[rows, ia].mean(axis=2) / reference[rows, ib].mean(axis=2)
-    return np.percentile(ratios, [2.5, 97.5], axis=1).T
+    cis = [bootstrap_ratio(a, b, rng, n_boot=BOOTSTRAP)[1:] for a, b in zip(arm, reference, strict=True)]
+    return np.asarray(cis, dtype=np.float64).reshape(len(cis), 2)
 
 
 def grow(runs: np.ndarray, n: int, futures: int, rng: np.random.Generator) -> np.ndarray:
