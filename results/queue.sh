@@ -44,9 +44,12 @@ set -u
 repo=${BFC_REPO:-$(cd "$(dirname "$0")/.." && pwd)}
 snap=${1:-/tmp/bfc-queue-snapshot}
 py="$repo/.venv/bin/python"
+_snapshot() {  # _snapshot DIR COMMIT: the code a queue trains from, archived into DIR; COMMIT written last
+  (set -o pipefail; mkdir -p "$1" && git -C "$repo" archive "$2" bfc specs robots pyproject.toml | tar x -C "$1") &&
+    echo "$2" > "$1/COMMIT"
+}
 if [ ! -d "$snap/bfc" ]; then
-  mkdir -p "$snap" && git -C "$repo" archive HEAD bfc specs robots pyproject.toml | tar x -C "$snap"
-  git -C "$repo" rev-parse HEAD > "$snap/COMMIT"
+  _snapshot "$snap" "$(git -C "$repo" rev-parse HEAD)"
 fi
 if [ ! -x "$py" ]; then
   echo "queue.sh: $py does not exist; run \`make setup\` in $repo first" >&2
@@ -139,14 +142,11 @@ _follow() {  # between items, with QUEUE_FOLLOW=1: exec HEAD's queue.sh on a sna
     return 0
   fi
   next="${snap%/}-${head:0:12}"
-  if [ "$(cat "$next/COMMIT" 2>/dev/null)" != "$head" ]; then
-    if ! (set -o pipefail; mkdir -p "$next" && git -C "$repo" archive "$head" bfc specs robots pyproject.toml | tar x -C "$next"); then
-      echo "== $(date -Is) not following $head: its snapshot $next could not be made; going on with $queue_commit"
-      queue_commit=$head
-      rm -f "$script"
-      return 0
-    fi
-    echo "$head" > "$next/COMMIT"  # last: a snapshot with COMMIT is complete
+  if [ "$(cat "$next/COMMIT" 2>/dev/null)" != "$head" ] && ! _snapshot "$next" "$head"; then
+    echo "== $(date -Is) not following $head: its snapshot $next could not be made; going on with $queue_commit"
+    queue_commit=$head
+    rm -f "$script"
+    return 0
   fi
   echo "== $(date -Is) follow $head: the checkout moved on from $queue_commit; the queue starts over from its results/queue.sh on $next"
   # Only a snapshot this script made (it wrote COMMIT) is removed; no command runs from it between items.
