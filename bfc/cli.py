@@ -66,6 +66,7 @@ def compile_command(
 ) -> None:
     """Validate, resolve and compile SPEC; print a summary and write its lock file."""
     from bfc.compiler import compile_spec, default_lock_path, write_lock
+    from bfc.compiler.calibrate import calibration_probe_bounds
     from bfc.compiler.summary import render_summary
 
     compiled = compile_spec(spec)
@@ -75,7 +76,8 @@ def compile_command(
     if as_json:
         typer.echo(json.dumps(compiled.resolved.lock(), indent=2))
     else:
-        _console().print(render_summary(compiled.resolved, str(lock_path) if lock_path else None))
+        probe = calibration_probe_bounds(compiled.resolved)  # the calibration's own probe: no new simulation
+        _console().print(render_summary(compiled.resolved, str(lock_path) if lock_path else None, probe))
 
 
 @app.command("rollout")

@@ -464,6 +464,33 @@ class Barrier:
             for term, c in zip(self.terms, self._constants(obs), strict=True)
         }
 
+    def entry_excess(self, obs: Array) -> Array:
+        """How far each constrained entry is outside its bounds.
+
+        Args:
+            obs: Observations. Shape: ``[N, obs_dim]``.
+
+        Returns:
+            ``max(0, s - upper, lower - s)`` per entry (physical units), the terms' entries side by side in term
+            order (as :attr:`entry_names`). Shape: ``[N, E]``, ``E`` the entries of all terms; 0 inside.
+
+        Raises:
+            ObservationWidthError: ``obs`` is narrower than :attr:`max_index` + 1.
+        """
+        xp = array_namespace(obs)
+        self._check_width(obs)
+        obs = _real(xp, obs)
+        parts = []
+        for c in self._constants(obs):
+            s = self._physical(obs, c)
+            parts.append(xp.maximum(s - c.upper, c.lower - s))
+        return xp.clip(xp.concat(parts, axis=-1), min=0.0)
+
+    @property
+    def entry_names(self) -> tuple[str, ...]:
+        """``term/entry`` for each column of :meth:`entry_excess`, in order."""
+        return tuple(f"{t.name}/{name}" for t in self.terms for name in t.entry_names)
+
     def excess(self, obs: Array) -> Array:
         """How far the constrained entries are outside their bounds, the largest over entries and terms.
 
@@ -477,14 +504,7 @@ class Barrier:
             ObservationWidthError: ``obs`` is narrower than :attr:`max_index` + 1.
         """
         xp = array_namespace(obs)
-        self._check_width(obs)
-        obs = _real(xp, obs)
-        worst = None
-        for c in self._constants(obs):
-            s = self._physical(obs, c)
-            e = xp.max(xp.maximum(s - c.upper, c.lower - s), axis=-1)
-            worst = e if worst is None else xp.maximum(worst, e)
-        return xp.clip(worst, min=0.0)
+        return xp.max(self.entry_excess(obs), axis=-1)
 
     def _hdot(
         self,

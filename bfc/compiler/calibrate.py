@@ -5,23 +5,32 @@ reward's mean ``|r|`` per step and the term's mean ``|r_BF|`` per step at weight
 ``dh/dt`` estimate, times ``dt`` when the spec scales by it). The weight is then
 ``target * mean|r_task| / mean|r_BF|``, so under the probe the shaped term is ``target`` times the task reward.
 The same spec and seed give the same weight: the probe is deterministic.
+
+The same probe also says how often random actions leave a term's bounds (:func:`probe_bounds`): a bound taken
+from a robot model that random actions are past on most steps is one the simulator does not enforce (MuJoCo's
+joint limits are soft constraints that strong actuators push through), so a barrier on it is a cost that almost
+no policy can avoid. ``bfc compile`` prints it; it is not part of the lock.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from bfc.barrier.compiled import Barrier
 from bfc.compiler.probe import Trajectory, record_trajectory
-from bfc.compiler.resolved import Calibration, ResolvedBarrier
+from bfc.compiler.resolved import Calibration, ResolvedBarrier, ResolvedSpec
 from bfc.compiler.terms import compile_terms
 from bfc.errors import BfcSpecError
 from bfc.spec.models import MAX_SCALE, BarrierSpec, CalibrationSpec, EnvSpec
 
-__all__ = ["calibrate_weights", "term_magnitude"]
+__all__ = ["ProbeBounds", "calibrate_weights", "calibration_probe_bounds", "probe_bounds", "term_magnitude"]
+
+MOSTLY_OUTSIDE = 0.5
+"""Share of probe steps past a robot model's limits above which ``bfc compile`` warns that they are soft."""
 
 
 def term_magnitude(barrier: ResolvedBarrier, trajectory: Trajectory, dt: float, scale_by_dt: bool) -> float:
@@ -104,4 +113,57 @@ def calibrate_weights(
             weight=weight,
         )
         out.append(barrier.model_copy(update={"weight": weight, "calibration": record}))
+    return out
+
+
+@dataclass(frozen=True)
+class ProbeBounds:
+    """How often one term's entries were outside their bounds over a probe's transitions."""
+
+    steps: int
+    """Transitions of the probe."""
+    outside: float
+    """Share of transitions with any of the term's entries outside its bounds."""
+    by_entry: dict[str, float]
+    """Entry name to the share of transitions it is outside its bounds, in the term's entry order."""
+    model_limits_outside: float
+    """Share of transitions with an entry bounded by the robot model's limits outside them (0 when no entry is)."""
+
+    @property
+    def model_limits_soft(self) -> bool:
+        """Random actions are past the model's limits on most steps: the simulator does not hold them."""
+        return self.model_limits_outside > MOSTLY_OUTSIDE
+
+
+def probe_bounds(barrier: ResolvedBarrier, trajectory: Trajectory, dt: float) -> ProbeBounds:
+    """Count, over a probe trajectory, the transitions that reach a state outside the term's bounds.
+
+    Args:
+        barrier: The resolved term.
+        trajectory: The probe; its reached observations ``obs`` (``[T, obs_dim]``) are read.
+        dt: Control period (the compiled barrier needs one; it does not change the count).
+    """
+    (term,) = compile_terms([barrier])
+    outside = np.asarray(Barrier(terms=(term,), dt=dt, check_nan=False).entry_excess(trajectory.obs)) > 0  # [T, D]
+    from_model = np.array([e.provenance.source == "robot" for e in barrier.entries])
+    return ProbeBounds(
+        steps=trajectory.steps,
+        outside=float(np.mean(outside.any(axis=1))),
+        by_entry={e.name: float(share) for e, share in zip(barrier.entries, outside.mean(axis=0), strict=True)},
+        model_limits_outside=float(np.mean(outside[:, from_model].any(axis=1))) if from_model.any() else 0.0,
+    )
+
+
+def calibration_probe_bounds(resolved: ResolvedSpec) -> dict[str, ProbeBounds]:
+    """:func:`probe_bounds` of each ``weight: auto`` term over its own calibration probe, by term name.
+
+    The probe is the one calibration recorded (same env, steps and seed; :func:`record_trajectory` keeps it for
+    the process, so after :func:`bfc.compiler.compile_spec` this costs no simulation).
+    """
+    out = {}
+    for barrier in resolved.barriers:
+        c = barrier.calibration
+        if c is not None:
+            trajectory = record_trajectory(resolved.env, c.steps, c.seed, "random")
+            out[barrier.name] = probe_bounds(barrier, trajectory, resolved.dt)
     return out

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
+from bfc.compiler.calibrate import ProbeBounds
 from bfc.compiler.resolved import ResolvedBarrier, ResolvedEntry, ResolvedSpec
 from bfc.robot.joints import nominal_position
 
@@ -85,8 +87,42 @@ def _robot_text(robot: str | list[str] | None) -> str:
     return robot if isinstance(robot, str) else " ∩ ".join(robot)
 
 
-def render_summary(resolved: ResolvedSpec, lock_path: str | None = None) -> Group:
-    """Render the resolved spec: env, dt, and per barrier its entries, bounds, parameters and checks."""
+def _share(share: float) -> str:
+    """A share as a percentage, ``<1%`` for a small one that is not zero."""
+    return "<1%" if 0 < share < 0.005 else f"{share:.0%}"
+
+
+def _probe_texts(name: str, probe: ProbeBounds) -> list[Text]:
+    """The probe's share of steps outside a term's bounds, and the warning when a model's limits are soft."""
+    entries = ", ".join(f"{entry} {_share(share)}" for entry, share in probe.by_entry.items() if share > 0)
+    text = f"bounds under the probe [{name}]: outside on {_share(probe.outside)} of its {probe.steps} random-action"
+    text += " steps"
+    texts = [Text(text + (f" ({entries})" if entries else ""), style="cyan")]
+    if probe.model_limits_soft:
+        texts.append(
+            Text(
+                f"WARNING [{name}]: random actions are past the robot model's limits on "
+                f"{_share(probe.model_limits_outside)} of the probe's steps, so the simulator does not hold them "
+                "(MuJoCo's joint limits are soft and strong actuators push through): the barrier is then a cost "
+                "that almost no policy can avoid. `bfc rollout SPEC` shows how far past; bounds.margin < 0 widens "
+                "the bounds to the range the robot really reaches, or give explicit bounds",
+                style="bold yellow",
+            )
+        )
+    return texts
+
+
+def render_summary(
+    resolved: ResolvedSpec, lock_path: str | None = None, probe: Mapping[str, ProbeBounds] | None = None
+) -> Group:
+    """Render the resolved spec: env, dt, and per barrier its entries, bounds, parameters and checks.
+
+    Args:
+        resolved: The resolved spec.
+        lock_path: Where its lock was written, if it was.
+        probe: By term name, how often the ``weight: auto`` probe was outside the term's bounds
+            (:func:`~bfc.compiler.calibrate.calibration_probe_bounds`); terms without one print no such line.
+    """
     head = Text.assemble(
         ("env ", "bold"),
         f"{resolved.env.id}  obs_dim={resolved.obs_dim}  dt={resolved.dt:g}s ({resolved.dt_source})  "
@@ -107,6 +143,8 @@ def render_summary(resolved: ResolvedSpec, lock_path: str | None = None) -> Grou
                     style="cyan",
                 )
             )
+        if probe is not None and barrier.name in probe:
+            parts.extend(_probe_texts(barrier.name, probe[barrier.name]))
         for warning in barrier.warnings:
             parts.append(Text(f"WARNING [{barrier.name}]: {warning}", style="bold yellow"))
     footer = f"hash {resolved.content_hash()[:16]}"

@@ -89,6 +89,21 @@ def test_torch_and_numpy_agree_and_stay_on_torch():
     np.testing.assert_allclose(out_32.reward.double().numpy(), out_np.reward, rtol=1e-4, atol=1e-4)
 
 
+@settings(max_examples=50, deadline=None)
+@given(arrays(np.float64, (5, 8), elements=st.floats(-3, 3)))
+def test_entry_excess_is_each_entrys_distance_outside_and_excess_its_largest(obs):
+    barrier = two_terms()
+    columns = [0, 1, 4, 6]  # x, y (pos), theta, phi (angle)
+    lower, upper = np.array([-1.0, -2.0, -0.5, -0.5]), np.array([1.0, 2.0, 0.5, 0.5])
+    expected = np.maximum(0.0, np.maximum(obs[:, columns] - upper, lower - obs[:, columns]))
+    np.testing.assert_array_equal(barrier.entry_excess(obs), expected)
+    np.testing.assert_array_equal(barrier.excess(obs), expected.max(axis=1))
+    on_torch = barrier.entry_excess(torch.from_numpy(obs))
+    assert isinstance(on_torch, torch.Tensor) and on_torch.shape == (5, 4)
+    np.testing.assert_array_equal(on_torch.numpy(), expected)
+    assert barrier.entry_names == ("pos/x", "pos/y", "angle/theta", "angle/phi")
+
+
 def test_finite_difference_without_previous_contributes_only_gamma_h():
     barrier = two_terms()
     obs = np.zeros((2, 8))

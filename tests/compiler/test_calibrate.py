@@ -309,3 +309,44 @@ def test_a_calibrated_weight_above_the_cap_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(calibrate, "term_magnitude", lambda *args: 1e-12)  # a barrier that is nearly 0 everywhere
     error = spec_error(write_spec(tmp_path, cartpole(weight="auto")))
     assert error.field == "barriers.0.weight" and "above the cap" in error.message
+
+
+def test_probe_bounds_counts_the_steps_outside_each_entry_and_the_models_limits_apart(tmp_path):
+    from bfc.compiler.calibrate import probe_bounds
+    from bfc.compiler.probe import Trajectory
+
+    barrier = compile_spec(write_spec(tmp_path, cartpole())).resolved.barriers[0]  # bounds written in the spec
+    # x in [-2.4, 2.4] (obs 0), theta in [-0.2095, 0.2095] (obs 2): outside on steps 1 (x), 2 (theta), 3 (both).
+    obs = np.array([[0.0, 0, 0.0, 0], [3.0, 0, 0.0, 0], [0.0, 0, -0.3, 0], [-2.5, 0, 0.25, 0]])
+    trajectory = Trajectory(obs, obs, np.ones(4), np.ones(4, bool), np.ones(4, bool), 0.02, 4)
+    probe = probe_bounds(barrier, trajectory, dt=0.02)
+    assert probe.steps == 4 and probe.outside == 0.75
+    assert probe.by_entry == {"obs[0]": 0.5, "obs[2]": 0.5}
+    assert probe.model_limits_outside == 0.0 and not probe.model_limits_soft
+
+
+def test_bfc_compile_warns_when_random_actions_live_past_a_models_soft_joint_limits(tmp_path):
+    # The Ant's MuJoCo limits are soft: its gear-150 motors push the joints through them on most random steps.
+    data = yaml.safe_load((SPECS / "walkers/ppo-10m/ant-exp.yaml").read_text())
+    data["barriers"][0]["calibration"] = {"steps": 320, "seed": 0}
+    data.pop("trainer")
+    path = write_spec(tmp_path, data)
+    result = CliRunner().invoke(app, ["compile", str(path), "--no-lock"])
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.output.split())
+    assert "bounds under the probe [joint_angles]: outside on" in text and "320 random-action steps" in text
+    assert "ankle_1" in text.split("bounds under the probe")[1]
+    assert "WARNING [joint_angles]: random actions are past the robot model's limits on" in text
+    assert "bounds.margin < 0 widens" in text
+    # The lock does not carry the probe's count: a compile with it hashes as one without.
+    assert compile_spec(path).resolved.content_hash()[:16] in text
+
+
+def test_bfc_compile_does_not_call_bounds_written_in_the_spec_soft(tmp_path):
+    # CartPole's random actions let the pole fall past the spec's 12 degrees: outside, but not a model's limits.
+    path = write_spec(tmp_path, cartpole())
+    result = CliRunner().invoke(app, ["compile", str(path), "--no-lock"])
+    assert result.exit_code == 0, result.output
+    line = next(line for line in result.output.splitlines() if line.startswith("bounds under the probe [pole]"))
+    assert "300 random-action steps" in line
+    assert "past the robot model's limits" not in result.output
