@@ -78,31 +78,26 @@ if ! [[ "$slowdown" =~ ^[0-9]*\.?[0-9]+$ ]] || ! awk -v f="$slowdown" 'BEGIN { e
   echo "queue.sh: QUEUE_SLOWDOWN='$slowdown' is not a positive number; give e.g. QUEUE_SLOWDOWN=1.8" >&2
   exit 2
 fi
-case "${QUEUE_SKIP_FINISHED:-0}" in
-  0 | 1) ;;
-  *) echo "queue.sh: QUEUE_SKIP_FINISHED='$QUEUE_SKIP_FINISHED' is neither 0 nor 1; give QUEUE_SKIP_FINISHED=1 to skip finished items" >&2
-     exit 2;;
-esac
-case "${QUEUE_CARRY:-0}" in
-  0) carry=0 ;;
-  1) carry=1
-     if [ -z "$until_epoch" ]; then
-       echo "queue.sh: QUEUE_CARRY=1 needs QUEUE_UNTIL, the deadline its trainings stop at; give e.g. QUEUE_UNTIL=04:40" >&2
-       exit 2
-     fi;;
-  *) echo "queue.sh: QUEUE_CARRY='$QUEUE_CARRY' is neither 0 nor 1; give QUEUE_CARRY=1 to stop trainings at the deadline" >&2
-     exit 2;;
-esac
+_zero_or_one() {  # _zero_or_one NAME DOES: exit 2 unless the variable NAME is unset, 0 or 1 (DOES: what 1 does)
+  case "${!1:-0}" in
+    0 | 1) ;;
+    *) echo "queue.sh: $1='${!1}' is neither 0 nor 1; give $1=1 to $2" >&2
+       exit 2;;
+  esac
+}
+_zero_or_one QUEUE_SKIP_FINISHED "skip finished items"
+_zero_or_one QUEUE_CARRY "stop trainings at the deadline"
+carry=${QUEUE_CARRY:-0}
+if [ "$carry" = 1 ] && [ -z "$until_epoch" ]; then
+  echo "queue.sh: QUEUE_CARRY=1 needs QUEUE_UNTIL, the deadline its trainings stop at; give e.g. QUEUE_UNTIL=04:40" >&2
+  exit 2
+fi
 carry_min=${QUEUE_CARRY_MIN:-10}
 if ! [[ "$carry_min" =~ ^[0-9]+$ ]]; then
   echo "queue.sh: QUEUE_CARRY_MIN='$carry_min' is not a whole number of minutes; give e.g. QUEUE_CARRY_MIN=10" >&2
   exit 2
 fi
-case "${QUEUE_FOLLOW:-0}" in
-  0 | 1) ;;
-  *) echo "queue.sh: QUEUE_FOLLOW='$QUEUE_FOLLOW' is neither 0 nor 1; give QUEUE_FOLLOW=1 to take up new commits between items" >&2
-     exit 2;;
-esac
+_zero_or_one QUEUE_FOLLOW "take up new commits between items"
 # The commit the queue's items come from: the snapshot's, or (a snapshot made by hand) the checkout's HEAD now.
 queue_commit=$(cat "$snap/COMMIT" 2>/dev/null || git -C "$repo" rev-parse HEAD 2>/dev/null || echo unknown)
 carried=""  # the item stopped for the deadline (QUEUE_CARRY=1): nothing starts after it
