@@ -111,6 +111,18 @@ def rollout_command(
             f"{d.actions} actions: {d.steps} steps, {d.episodes} episode(s), min h = {d.h_min:.4g}, "
             f"steps outside the bounds: {d.steps_outside}"
         )
+    outside = Table(title="bounds per entry: share of steps outside, how far (physical units)", title_justify="left")
+    outside.add_column("entry")
+    for d in results:
+        for what in ("outside", "largest", "mean when outside"):
+            outside.add_column(f"{d.actions}: {what}", justify="right")
+    for name in results[0].by_entry:
+        cells = []
+        for d in results:
+            e = d.by_entry[name]
+            cells += [f"{e.outside:.1%}", f"{e.largest:.4g}", f"{e.mean_outside:.4g}"]
+        outside.add_row(name, *cells)
+    console.print(outside)
     bias = Table(
         title="telescoping: sum_t (dh/dt) dt against sum over episodes of h(s_T) - h(s_0) (unweighted)",
         title_justify="left",

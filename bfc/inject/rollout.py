@@ -22,7 +22,7 @@ from bfc.compiler.resolved import ResolvedSpec
 from bfc.compiler.terms import compile_terms
 from bfc.spec.load import LoadedSpec
 
-__all__ = ["PARTS", "Magnitude", "RolloutDiagnostics", "Telescoping", "diagnose", "telescoping"]
+__all__ = ["PARTS", "EntryExcess", "Magnitude", "RolloutDiagnostics", "Telescoping", "diagnose", "telescoping"]
 
 PARTS = ("task", "gamma_h", "hdot", "barrier")
 """Reward parts reported per step: the task reward, the barrier's two parts and its total ``r_BF``."""
@@ -34,6 +34,18 @@ class Magnitude:
 
     mean: float
     mean_abs: float
+
+
+@dataclass(frozen=True)
+class EntryExcess:
+    """How often, and how far, one constrained entry was outside its bounds over a probe."""
+
+    outside: float
+    """Share of transitions that reach a state outside the entry's bounds."""
+    largest: float
+    """Largest distance outside (physical units: radians, metres); 0 if never outside."""
+    mean_outside: float
+    """Mean distance outside over the transitions that are outside; 0 if none is."""
 
 
 @dataclass(frozen=True)
@@ -67,6 +79,8 @@ class RolloutDiagnostics:
     """Smallest ``h`` of any term."""
     steps_outside: int = 0
     """Transitions with a constrained entry outside its bounds."""
+    by_entry: dict[str, EntryExcess] = field(default_factory=dict)
+    """Per constrained entry (``term/entry``, in term order), how often and how far it was outside."""
 
     @property
     def barrier_dominates(self) -> bool:
@@ -95,10 +109,21 @@ def telescoping(resolved: ResolvedSpec, trajectory: Trajectory, mode: str) -> Te
     return Telescoping(mode=mode, sum_hdot_dt=float(np.sum(rate) * resolved.dt), delta_h=delta)
 
 
+def _entry_excess(excess: np.ndarray) -> EntryExcess:
+    """Summary of one entry's distances outside its bounds. ``excess``: shape ``[T]``, 0 inside."""
+    outside = excess > 0
+    return EntryExcess(
+        outside=float(np.mean(outside)),
+        largest=float(np.max(excess)),
+        mean_outside=float(np.mean(excess[outside])) if outside.any() else 0.0,
+    )
+
+
 def _diagnose_one(compiled: CompiledSpec, steps: int, seed: int, actions: ProbeActions) -> RolloutDiagnostics:
     resolved = compiled.resolved
     trajectory = record_trajectory(resolved.env, steps, seed, actions)
     out = compiled.barrier(trajectory.obs, trajectory.prev)
+    excess = np.asarray(compiled.barrier.entry_excess(trajectory.obs))  # [T, E]
     parts = {
         "task": _magnitude(trajectory.reward),
         "gamma_h": _magnitude(out.gamma_h_total),
@@ -112,7 +137,8 @@ def _diagnose_one(compiled: CompiledSpec, steps: int, seed: int, actions: ProbeA
         parts=parts,
         telescoping=[telescoping(resolved, trajectory, mode) for mode in _modes(resolved)],
         h_min=float(min(np.min(h) for h in out.h.values())),
-        steps_outside=int(np.count_nonzero(compiled.barrier.excess(trajectory.obs) > 0)),
+        steps_outside=int(np.count_nonzero(excess.max(axis=1) > 0)),
+        by_entry={name: _entry_excess(excess[:, i]) for i, name in enumerate(compiled.barrier.entry_names)},
     )
 
 

@@ -123,3 +123,33 @@ def test_rollout_of_an_invalid_spec_is_a_user_error(runner: CliRunner, tmp_path:
     )
     message = user_error(rollout(runner, spec))
     assert "barriers.0.calibration" in message
+
+
+def test_rollout_says_per_entry_how_often_and_how_far_the_probe_was_outside(runner: CliRunner) -> None:
+    import numpy as np
+
+    from bfc.compiler import compile_spec
+    from bfc.compiler.probe import record_trajectory
+
+    compiled = compile_spec(CHEETAH)
+    (random,) = diagnose(compiled, steps=300, seed=0, actions=("random",))
+    (barrier,) = compiled.resolved.barriers
+    obs = record_trajectory(compiled.resolved.env, 300, 0, "random").obs
+    assert list(random.by_entry) == [f"{barrier.name}/{e.name}" for e in barrier.entries]
+    any_outside = np.zeros(len(obs), dtype=bool)
+    for entry in barrier.entries:  # the cheetah observes its joint angles as they are: no scale or offset
+        s = obs[:, entry.obs_index]
+        excess = np.maximum(0.0, np.maximum(s - entry.upper, entry.lower - s))
+        got = random.by_entry[f"{barrier.name}/{entry.name}"]
+        assert got.outside == pytest.approx(np.mean(excess > 0))
+        assert got.largest == pytest.approx(excess.max())
+        assert got.mean_outside == pytest.approx(excess[excess > 0].mean() if (excess > 0).any() else 0.0)
+        any_outside |= excess > 0
+    assert random.steps_outside == int(any_outside.sum()) > 0  # random actions take a cheetah past its limits
+
+    result = rollout(runner, CHEETAH, "--steps", "300")
+    assert result.exit_code == 0, result.output
+    assert "bounds per entry: share of steps outside" in result.output
+    first = barrier.entries[0]
+    row = next(line for line in result.output.splitlines() if f"{barrier.name}/{first.name} " in line)
+    assert f"{random.by_entry[f'{barrier.name}/{first.name}'].outside:.1%}" in row
