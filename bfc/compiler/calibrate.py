@@ -22,7 +22,7 @@ import numpy as np
 
 from bfc.barrier.compiled import Barrier
 from bfc.compiler.probe import Trajectory, record_trajectory
-from bfc.compiler.resolved import Calibration, ResolvedBarrier, ResolvedSpec
+from bfc.compiler.resolved import BoundProvenance, Calibration, ResolvedBarrier, ResolvedSpec
 from bfc.compiler.terms import compile_terms
 from bfc.errors import BfcSpecError
 from bfc.spec.models import MAX_SCALE, BarrierSpec, CalibrationSpec, EnvSpec
@@ -127,12 +127,18 @@ class ProbeBounds:
     by_entry: dict[str, float]
     """Entry name to the share of transitions it is outside its bounds, in the term's entry order."""
     model_limits_outside: float
-    """Share of transitions with an entry bounded by the robot model's limits outside them (0 when no entry is)."""
+    """Share of transitions with an entry bounded by the robot model's own limits (or wider) outside them; 0 when
+    no entry is."""
 
     @property
     def model_limits_soft(self) -> bool:
         """Random actions are past the model's limits on most steps: the simulator does not hold them."""
         return self.model_limits_outside > MOSTLY_OUTSIDE
+
+
+def _at_model_limits(provenance: BoundProvenance) -> bool:
+    """The bound is the robot model's own limit, or wider (``soft_factor`` 1, ``margin`` <= 0)."""
+    return provenance.source == "robot" and provenance.soft_factor == 1.0 and provenance.margin <= 0.0
 
 
 def probe_bounds(barrier: ResolvedBarrier, trajectory: Trajectory, dt: float) -> ProbeBounds:
@@ -145,7 +151,9 @@ def probe_bounds(barrier: ResolvedBarrier, trajectory: Trajectory, dt: float) ->
     """
     (term,) = compile_terms([barrier])
     outside = np.asarray(Barrier(terms=(term,), dt=dt, check_nan=False).entry_excess(trajectory.obs)) > 0  # [T, D]
-    from_model = np.array([e.provenance.source == "robot" for e in barrier.entries])
+    # Bounds at (or beyond) the model's own limits: a soft_factor or margin that narrows them is a wish of the
+    # spec's, which the simulator has no reason to hold.
+    from_model = np.array([_at_model_limits(e.provenance) for e in barrier.entries])
     return ProbeBounds(
         steps=trajectory.steps,
         outside=float(np.mean(outside.any(axis=1))),

@@ -341,6 +341,13 @@ def test_bfc_compile_warns_when_random_actions_live_past_a_models_soft_joint_lim
     # The lock does not carry the probe's count: a compile with it hashes as one without.
     assert compile_spec(path).resolved.content_hash()[:16] in text
 
+    # Bounds narrowed inside the model's limits are the spec's wish, not limits the simulator fails to hold.
+    data["barriers"][0]["bounds"] = {"from": "robot", "soft_factor": 0.9}
+    narrowed = CliRunner().invoke(app, ["compile", str(write_spec(tmp_path, data, "narrowed.yaml")), "--no-lock"])
+    assert narrowed.exit_code == 0, narrowed.output
+    assert "bounds under the probe [joint_angles]" in narrowed.output
+    assert "past the robot model's limits" not in " ".join(narrowed.output.split())
+
 
 def test_bfc_compile_does_not_call_bounds_written_in_the_spec_soft(tmp_path):
     # CartPole's random actions let the pole fall past the spec's 12 degrees: outside, but not a model's limits.
