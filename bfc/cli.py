@@ -387,6 +387,15 @@ def compare_command(
     gpus_per_run: _GpusOption = None,
     pending: _PendingOption = False,
     stop_at: _StopAtOption = None,
+    report_variants: Annotated[
+        str | None,
+        typer.Option(
+            "--report-variants",
+            help="Draw the report over these variants (comma list) instead of --variants: each trained here or "
+            "with runs in --out already, e.g. the vanilla runs of an earlier compare when this one trains only "
+            "quadratic. Recorded in compare.json, so `bfc report` redraws the same.",
+        ),
+    ] = None,
 ) -> None:
     """Train vanilla and shaped variants of SPEC over seeds, then write report.md and plots."""
     from bfc.experiment.arms import parse_arms
@@ -416,6 +425,7 @@ def compare_command(
         gpus_per_run=gpus_per_run,
         stop_at=parse_stop_at(stop_at) if stop_at is not None else None,
         progress=typer.echo,
+        report_variants=_comma_list(report_variants) if report_variants is not None else None,
     )
     stopped = [k for k, code in results.items() if code == EXIT_DEADLINE]
     failed = [k for k, code in results.items() if code not in (0, EXIT_DEADLINE)]

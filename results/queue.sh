@@ -306,12 +306,14 @@ run halfcheetah-td3-150k-seed4 55 compare specs/walkers/halfcheetah-exp.yaml --s
 # It took 30 min on 2026-12-24; both returned less than b = 10 and vanilla (results/halfcheetah-screen/screen.md).
 run halfcheetah-screen-exp-b 50 sweep results/halfcheetah-screen/screened-exp.yaml --param delta.a=0.01 --param delta.b=20,40 --param hdot=difference --param weight=1 --seeds 0-1 --timesteps 60000 --jobs 2 --out "$out/halfcheetah-screen/exponential-b"
 # Ant at 10M steps with PPO: the 10M recipe and the pairs of the HalfCheetah PPO items above.
+# From seed 2 on, each item reports over all three variants (--report-variants): an item that trains one or two
+# of them reported only those (seed12-q's report was quadratic against itself), and was redrawn by hand.
 run ant-ppo10m-seed0 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
 run ant-ppo10m-seed1-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-1 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
 run ant-ppo10m-seed12-q 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-2 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/ant"
-run ant-ppo10m-seed2-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-2 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
-run ant-ppo10m-seed3-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-3 --variants vanilla,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
-run ant-ppo10m-seed34-q 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-4 --variants quadratic --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed2-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-2 --variants vanilla,exponential --report-variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed3-ve 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-3 --variants vanilla,exponential --report-variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
+run ant-ppo10m-seed34-q 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-4 --variants quadratic --report-variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
 run ant-ppo10m-seed4 105 compare specs/walkers/ppo-10m/ant-exp.yaml --seeds 0-4 --variants vanilla,quadratic,exponential --jobs 2 --out "$out/walkers-ppo-10m/ant"
 # The same screen on Ant, at 150k steps: at 60k vanilla Ant had barely started (return 239 +- 216, 0.48 m/s,
 # results/ant-screen/vanilla), so 60k could not rank delta. TD3 on Ant runs at 40-45 steps/s here, so a point

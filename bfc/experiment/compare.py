@@ -25,6 +25,7 @@ from bfc.experiment.arms import check_arms
 from bfc.experiment.executor import make_executor
 from bfc.experiment.jobs import Job, run_budget, train_command
 from bfc.experiment.labels import display_path
+from bfc.experiment.selection import check_report_variants
 from bfc.spec.load import load_spec
 from bfc.store.atomic import write_json_atomic
 from bfc.train.deadline import EXIT_DEADLINE
@@ -108,6 +109,7 @@ def compare(
     gpus_per_run: float | None = None,
     stop_at: float | None = None,
     progress: Callable[[str], None] | None = None,
+    report_variants: list[str] | None = None,
 ) -> dict[str, int]:
     """Train all runs on a backend (a failed run is retried ``retries`` times, resuming), then report.
 
@@ -130,6 +132,11 @@ def compare(
             stopped so exits with :data:`bfc.train.deadline.EXIT_DEADLINE`, is not retried, and a rerun resumes
             it; while any run is stopped so, no report is written (it would show a part of the comparison).
         progress: Called with one line per finished or failed run (`bfc compare` prints them); None: silent.
+        report_variants: Draw the report over these variants (aliases allowed) instead of the trained ones: a
+            comparison grown in steps (one variant per command, so that two runs train side by side) reports
+            against the reference runs an earlier compare left in ``out``. Recorded in compare.json, so a later
+            ``bfc report`` redraws the same; the seeds are ``seeds``. Each name must be trained here or have runs
+            in ``out`` already.
 
     Returns:
         Exit code of every run, by ``<variant>/seed_<k>`` (also written to compare.json's ``results``).
@@ -148,6 +155,8 @@ def compare(
     out = Path(out)
     # Absolute run directories in the commands: a Ray worker does not run in this process's cwd.
     runs = plan_runs(out.resolve(), variants, seeds, arm_specs)
+    if report_variants is not None:
+        report_variants = check_report_variants(out, [r.variant for r in runs], report_variants)
     request: dict[str, Any] = {
         "spec": display_path(spec), "variants": sorted({r.variant for r in runs}, key=[r.variant for r in runs].index),
         "seeds": seeds, "timesteps": timesteps, "jobs": executor.describe().get("jobs"), "retries": retries,
@@ -155,6 +164,8 @@ def compare(
     }  # fmt: skip
     if arm_specs:  # absent otherwise, so a compare.json of the compared spec alone reads as before
         request["arms"] = {k: display_path(v) for k, v in arm_specs.items()}
+    if report_variants is not None:  # absent otherwise, as for arms
+        request["report_variants"] = report_variants
     by_key = {r.key: r for r in runs}
     budget = run_budget(base, timesteps)  # every arm has the same: arms differ only in the shaping
     with executor:  # connects to Ray (or fails with a BfcError) before anything is written

@@ -37,7 +37,7 @@ import numpy as np
 from bfc.experiment import paper_metrics
 from bfc.experiment.labels import compare_command_line, display_path
 from bfc.experiment.runs import RunRecord, budget_of, collect_runs, read_compare
-from bfc.experiment.selection import select
+from bfc.experiment.selection import listed_report_variants, select
 from bfc.experiment.statistics import (
     BOOT_SEED,
     CI,
@@ -262,13 +262,18 @@ def build_summary(
         out_dir: The compare directory.
         evaluate: Evaluate finished runs that have no evaluation yet.
         variants: Report these variants instead of the ones compare.json lists (:mod:`bfc.experiment.selection`).
+            None: its ``report_variants`` if a ``bfc compare --report-variants`` recorded them, else the listed.
         seeds: Report these seeds instead of the ones compare.json lists.
 
     Raises:
         BfcError: Not a compare directory, or a selected variant with no runs in it.
     """
     listed = read_compare(out_dir)
-    compare = select(listed, out_dir, variants, seeds)
+    field = "--variants"
+    if variants is None:  # a `bfc compare --report-variants` is redrawn over the same variants
+        variants = listed_report_variants(listed, out_dir / "compare.json")
+        field = "report_variants"
+    compare = select(listed, out_dir, variants, seeds, variants_field=field)
     records = collect_runs(out_dir, compare, evaluate)
     if "selection" in compare:
         compare["selection"]["spec_files"] = _unlisted_spec_files(records, listed)

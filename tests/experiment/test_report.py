@@ -569,3 +569,26 @@ def test_the_report_lists_each_runs_pooled_coefficient_and_its_ratio_to_the_same
     assert "| vanilla | 100.00 | 100.00 | 100.00 | – |" in md
     row = next(line for line in md.splitlines() if line.startswith("| exponential | 50"))
     assert row == "| exponential | 50.00 (0.50) | 200.00 (2.00) | – | 1 of 2 |"
+
+
+@pytest.mark.parametrize("entry", ["vanilla", [1, 2], {"a": "b"}])
+def test_a_compare_json_whose_report_variants_are_not_names_is_refused(walker_dir: Path, entry: Any) -> None:
+    from bfc.errors import BfcError
+
+    data = json.loads((walker_dir / "compare.json").read_text())
+    (walker_dir / "compare.json").write_text(json.dumps(data | {"report_variants": entry}))
+    with pytest.raises(BfcError) as e:
+        build_summary(walker_dir, evaluate=False)
+    assert e.value.field == "report_variants" and "compare.json" in str(e.value.file)
+
+
+def test_recorded_report_variants_must_still_have_runs_and_an_explicit_selection_wins(walker_dir: Path) -> None:
+    from bfc.errors import BfcError
+
+    data = json.loads((walker_dir / "compare.json").read_text())
+    (walker_dir / "compare.json").write_text(json.dumps(data | {"report_variants": ["vanilla", "../elsewhere"]}))
+    with pytest.raises(BfcError) as e:  # looked up among this directory's variants only
+        build_summary(walker_dir, evaluate=False)
+    assert e.value.field == "report_variants" and "exponential, quadratic, vanilla" in (e.value.fix or "")
+    s = build_summary(walker_dir, evaluate=False, variants=["vanilla", "exponential"])
+    assert s["variants"] == ["vanilla", "exponential"]
