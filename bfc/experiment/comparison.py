@@ -277,6 +277,7 @@ def build_summary(
     records = collect_runs(out_dir, compare, evaluate)
     if "selection" in compare:
         compare["selection"]["spec_files"] = _unlisted_spec_files(records, listed)
+        compare["selection"]["recorded"] = field == "report_variants" and seeds is None
     variants = list(compare["variants"])
     reference = REFERENCE if REFERENCE in variants else variants[0]
     budget = budget_of(compare, records)

@@ -72,6 +72,8 @@ def compare_command_line(compare: dict[str, Any], out_dir: Path) -> str:
     cmd += ["--variants", ",".join(compare["variants"])]
     for kernel, arm in (compare.get("arms") or {}).items():
         cmd += ["--arm", f"{kernel}={display_path(arm)}"]
+    if compare.get("report_variants"):
+        cmd += ["--report-variants", ",".join(str(v) for v in compare["report_variants"])]
     cmd += ["--timesteps", str(compare["timesteps"])] if compare.get("timesteps") else []
     if compare.get("backend", "local") == "ray":
         ray = compare.get("executor") or {}

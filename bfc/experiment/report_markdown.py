@@ -363,7 +363,7 @@ def _report_command(s: dict[str, Any]) -> str:
     """``bfc report DIR``, with the ``--variants``/``--seeds`` it was drawn with when they were given."""
     selection = s["compare"].get("selection")
     cmd = ["bfc", "report", s["dir"]]
-    if selection is not None:
+    if selection is not None and not selection.get("recorded"):  # a recorded one is redrawn by `bfc report DIR`
         cmd += ["--variants", ",".join(s["variants"]), "--seeds", format_seeds(s["seeds"])]
     return shlex.join(cmd)
 
@@ -376,7 +376,8 @@ def _selection_note(compare: dict[str, Any]) -> list[str]:
     listed = f"variants {', '.join(selection['listed_variants'])}, seeds {format_seeds(selection['listed_seeds'])}"
     specs = "".join(f"; the {v} runs trained from `{name}` (their run.json)"
                     for v, name in (selection.get("spec_files") or {}).items())  # fmt: skip
-    return [f"- Selection: drawn over the variants and seeds above (`bfc report --variants/--seeds`); the last "
+    how = "`bfc compare --report-variants`" if selection.get("recorded") else "`bfc report --variants/--seeds`"
+    return [f"- Selection: drawn over the variants and seeds above ({how}); the last "
             f"`bfc compare` into this directory, the first command above, listed {listed}{specs}"]  # fmt: skip
 
 

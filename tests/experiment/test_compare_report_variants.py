@@ -29,6 +29,9 @@ def test_a_compare_that_trains_one_variant_reports_over_the_runs_an_earlier_one_
     assert summary["variants"] == ["vanilla", "quadratic"] and summary["reference"] == "vanilla"
     report = (out / "report.md").read_text()
     assert "Variants: vanilla, quadratic (reference: vanilla)" in report
+    # The header gives the compare as it was run, and the plain `bfc report` that redraws it.
+    assert "--variants quadratic --report-variants vanilla,quadratic " in report
+    assert f"\nbfc report {summary['dir']}\n" in report and "(`bfc compare --report-variants`)" in report
     # A later plain `bfc report` redraws the same selection.
     result = CliRunner().invoke(app, ["report", str(out), "--no-evaluate"])
     assert result.exit_code == 0, result.output
