@@ -109,13 +109,18 @@ def _trajectory_of(env: Any, steps: int, seed: int, actions: ProbeActions) -> Tr
     return Trajectory(o, p, reward, first, last, dt, episodes)
 
 
+def _batched_layout(env_spec: EnvSpec, steps: int) -> tuple[int, int]:
+    """Envs and steps per env of a batched probe of ``steps`` transitions (rounded up to whole steps)."""
+    n = max(1, min(env_spec.num_envs, _MAX_PROBE_ENVS, steps))
+    return n, math.ceil(steps / n)
+
+
 def _batched_trajectory(env_spec: EnvSpec, steps: int, seed: int, actions: ProbeActions) -> Trajectory:
     import torch
 
     from bfc.envs.registry import make_batched_env
 
-    n = max(1, min(env_spec.num_envs, _MAX_PROBE_ENVS, steps))
-    per_env = math.ceil(steps / n)
+    n, per_env = _batched_layout(env_spec, steps)
     # The probe is a CPU job whatever the run's device; the layout and dynamics are the backend's, not the device's.
     overrides = {"backend": "mujoco"} if env_spec.backend is not None else {}
     env = make_batched_env(env_spec, num_envs=n, **overrides)
@@ -183,9 +188,14 @@ def record_trajectory(
 
     if env is not None:
         return _trajectory_of(env, steps, seed, actions)
+    batched = env_spec.id in batched_env_ids()
+    if batched:
+        # Keyed on the count it records: asking again for the trajectory's own (rounded) steps reuses it.
+        n, per_env = _batched_layout(env_spec, steps)
+        steps = n * per_env
     key = (env_spec.model_dump_json(), steps, seed, actions)
     if key not in _RECORDED:
-        if env_spec.id in batched_env_ids():
+        if batched:
             trajectory = _batched_trajectory(env_spec, steps, seed, actions)
         else:
             trajectory = _gym_trajectory(env_spec, steps, seed, actions)
