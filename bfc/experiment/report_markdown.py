@@ -214,6 +214,57 @@ def _matched_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _seed_table_head(first: list[str], seeds: list[int], last: str) -> list[str]:
+    """Head and rule of a table with a column per seed between ``first`` columns and a ``last`` one."""
+    heads = [*first, *(f"seed {k}" for k in seeds), last]
+    return ["| " + " | ".join(heads) + " |", "|---" * len(heads) + "|"]
+
+
+def _fmt_steps(t: float) -> str:
+    """An env step count as read off a learning curve's bin end: ``2.62M``, ``97.5k``."""
+    return f"{t / 1e6:.2f}M" if t >= 1e6 else f"{t / 1e3:.1f}k" if t >= 1e3 else f"{t:.0f}"
+
+
+def _order(t: float, base: float) -> int:
+    """-1, 0 or 1: ``t`` came before, in the same bin as, or after ``base`` (NaN: never reached, the latest)."""
+    t, base = (x if math.isfinite(x) else math.inf for x in (t, base))
+    return (t > base) - (t < base)
+
+
+def _time_per_seed_section(s: dict[str, Any]) -> list[str]:
+    """Each run's time to each target, and whether it came before the same seed's reference run's."""
+    ref, targets = s["reference"], s.get("targets") or {}
+    times = {v: (s["table"].get(v) or {}).get("time_to_target") or {} for v in s["variants"]}
+    seeds = sorted({int(k) for per in times.values() for t in per.values() for k in t.get("per_seed") or {}})
+    if not seeds or not targets:
+        return []
+    unit = " m/s" if s.get("curve_metric") == "mean_velocity" else ""
+    lines = ["", f"### Time to target per seed (`{s['curve_metric']}`)", "",
+             f"The bin end at which each run's own curve first reaches the target (a fraction of {ref}'s final "
+             f"value: {', '.join(f'{float(f):.0%} = {_fmt(t)}{unit}' for f, t in targets.items())}). The last "
+             f"column counts the seeds where the run got there before / in the same bin as / after the {ref} run "
+             "of the same seed (never reaching it is the latest), of those with both runs finished.", "",
+             *_seed_table_head(["variant", "target"], seeds, f"before / same / after its seed's {ref}")]  # fmt: skip
+    for fraction in targets:
+        ref_times = (times.get(ref, {}).get(fraction) or {}).get("per_seed") or {}
+        for v in s["variants"]:
+            own = (times[v].get(fraction) or {}).get("per_seed")
+            if not own:
+                continue
+            cells, order = [], []
+            for k in seeds:
+                if str(k) not in own:
+                    cells.append("–")
+                    continue
+                t = as_float(own[str(k)])
+                cells.append(_fmt_steps(t) if math.isfinite(t) else "not reached")
+                if v != ref and str(k) in ref_times:
+                    order.append(_order(t, as_float(ref_times[str(k)])))
+            count = "–" if v == ref else f"{order.count(-1)} / {order.count(0)} / {order.count(1)}"
+            lines.append(f"| {v} | {float(fraction):.0%} | " + " | ".join(cells) + f" | {count} |")
+    return lines
+
+
 def _per_seed_section(s: dict[str, Any]) -> list[str]:
     """Each run's pooled actuation coefficient, and its ratio to the same seed's reference run."""
     pooled = (s.get("paper") or {}).get("pooled_actuation")
@@ -228,8 +279,7 @@ def _per_seed_section(s: dict[str, Any]) -> list[str]:
              "Each run's own mean E / mean v² over its eval episodes; in brackets, the ratio to the "
              f"{ref} run of the same seed. The last column counts the seeds whose ratio is below 1 (lower is "
              "better), of those with both runs.", "",
-             "| variant | " + " | ".join(f"seed {k}" for k in seeds) + " | below its seed's " + ref + " |",
-             "|---" * (len(seeds) + 2) + "|"]  # fmt: skip
+             *_seed_table_head(["variant"], seeds, f"below its seed's {ref}")]  # fmt: skip
     for v in s["variants"]:
         own = pooled.get(v, {}).get("per_seed")
         if not own:
@@ -340,7 +390,7 @@ def _table_section(s: dict[str, Any]) -> list[str]:
         f"- 95% CIs: percentile bootstrap over seeds, variant and {ref} resampled independently, {N_BOOT:,} "
         f"resamples (2,000 for the pooled and binned statistics), Generator seed {BOOT_SEED}.",
     ]
-    return lines + _per_seed_section(s) + _matched_section(s) + _tracking_section(s)
+    return lines + _per_seed_section(s) + _time_per_seed_section(s) + _matched_section(s) + _tracking_section(s)
 
 
 def _plots_section(s: dict[str, Any]) -> list[str]:

@@ -198,6 +198,22 @@ def test_time_to_fractions_of_vanillas_final_on_scripted_curves(walker_report: t
     assert "not reached (0/2; vanilla 2/3)" in exp_row
 
 
+def test_the_report_lists_each_runs_time_to_target_against_the_same_seeds_vanilla(
+    walker_report: tuple[Path, dict[str, Any]],
+) -> None:
+    out, _ = walker_report
+    md = (out / "report.md").read_text()
+    assert "### Time to target per seed (`mean_velocity`)" in md
+    assert "| variant | target | seed 0 | seed 1 | seed 2 | before / same / after its seed's vanilla |" in md
+    # Times as in the test above; a seed neither run reached counts as the same, one only vanilla reached as after.
+    for row in ("| vanilla | 50% | not reached | 500 | 350 | – |",
+                "| quadratic | 50% | 250 | 200 | – | 2 / 0 / 0 |",  # seed 2 is still running
+                "| exponential | 50% | not reached | not reached | – | 0 / 1 / 1 |",
+                "| vanilla | 80% | not reached | 750 | 550 | – |",
+                "| quadratic | 80% | 400 | 300 | – | 2 / 0 / 0 |"):  # fmt: skip
+        assert row in md.splitlines()
+
+
 def test_plots_exist(walker_report: tuple[Path, dict[str, Any]]) -> None:
     out, _ = walker_report
     md = (out / "report.md").read_text()
