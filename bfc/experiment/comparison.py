@@ -64,6 +64,7 @@ EVAL_FIELDS = (
     "actuation_coefficient",
     "return_vanilla",
     "return_barrier",
+    "barrier_share",
     "action_change",
     "violation_fraction",
 )

@@ -108,10 +108,10 @@ def _table_header(s: dict[str, Any]) -> tuple[list[str], list[str]]:
         "stabilise": ["energy to stabilise, own stabilised starts (J)"],
         "energy": ["energy_abs per step (J)", "episode length"],
     }[mode]
-    heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "return (barrier)", "action change",
-              "violation fraction"]  # fmt: skip
-    return heads, [*fields, "energy", "energy_abs", "return_vanilla", "return_barrier", "action_change",
-                   "violation_fraction"]  # fmt: skip
+    heads += ["energy E (J)", "energy_abs (J)", "return (vanilla)", "return (barrier)", "barrier share",
+              "action change", "violation fraction"]  # fmt: skip
+    return heads, [*fields, "energy", "energy_abs", "return_vanilla", "return_barrier", "barrier_share",
+                   "action_change", "violation_fraction"]  # fmt: skip
 
 
 def _time_cell(s: dict[str, Any], v: str, fraction: str) -> str:
@@ -357,7 +357,10 @@ def _table_section(s: dict[str, Any]) -> list[str]:
               "- Return (barrier): Σ r_BF over an eval episode under the variant's own spec; for "
               f"{ref}, which does not train on it, under the barrier of the spec given to `bfc compare`. Against "
               "the task return it shows how much the barrier weighs; a shaped variant with that same barrier "
-              f"that scores no higher on it than {ref} has not learned to stay where the barrier pays."]  # fmt: skip
+              f"that scores no higher on it than {ref} has not learned to stay where the barrier pays.",
+              "- Barrier share: Σ |r_BF| / Σ |r_task| over an eval episode, the per-step magnitude `weight: auto` "
+              "sets to its target under random actions, measured where the trained policy goes (– for evals "
+              "written before bfc recorded it)."]  # fmt: skip
     if mode == "velocity":
         lines.append("- Actuation coefficient, pooled: mean E / mean v² over all eval episodes of a variant (v an "
                      f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "

@@ -84,6 +84,7 @@ class RslRlVecEnv(VecEnv):
         keys = ["reward_vanilla", "reward_barrier", "reward_barrier_gamma_h", "reward_barrier_hdot"]
         keys += [f"reward_barrier/{t}" for t in barrier.names]
         keys += ["energy", "energy_abs", "velocity", "violating_steps", "action_change", "action_max", "max_excess"]
+        keys += ["abs_barrier", "abs_vanilla"]
         self._episode_sums = {key: torch.zeros(n, device=self.device) for key in keys}
 
     def _episode_rows(self, finished: torch.Tensor) -> list[dict[str, Any]]:
@@ -109,6 +110,8 @@ class RslRlVecEnv(VecEnv):
                 action_max=columns["action_max"][k],
                 violating_steps=columns["violating_steps"][k],
                 max_excess=columns["max_excess"][k],
+                abs_barrier_sum=columns["abs_barrier"][k],
+                abs_vanilla_sum=columns["abs_vanilla"][k],
             )
             rows.append(row)
         return rows
@@ -172,6 +175,8 @@ class RslRlVecEnv(VecEnv):
         change = torch.mean(torch.abs(actions - self._prev_actions), dim=-1)
         change = torch.where(self._lengths > 0, change, torch.zeros_like(change))  # no change on an episode's 1st step
         self._prev_actions = actions.clone()
+        sums["abs_vanilla"] += vanilla.abs()
+        sums["abs_barrier"] += barrier.reward.abs()
         sums["violating_steps"] += (excess > 0).float()
         sums["max_excess"] = torch.maximum(sums["max_excess"], excess)
         sums["action_change"] += change

@@ -35,6 +35,7 @@ EPISODE_FIELDS = (
     "action_max",
     "violation_fraction",
     "max_excess",
+    "barrier_share",
 )
 """Fields of every episode row, before the per-term ``return_barrier/<name>`` columns."""
 
@@ -51,6 +52,8 @@ def episode_row(
     action_max: float,
     violating_steps: int | float,
     max_excess: float,
+    abs_barrier_sum: float,
+    abs_vanilla_sum: float,
 ) -> dict[str, Any]:
     """One episode's row in :data:`EPISODE_FIELDS` order, then its ``return_barrier/<name>`` columns.
 
@@ -69,6 +72,9 @@ def episode_row(
         action_max: Largest ``|a_j|`` of the episode.
         violating_steps: Steps with a constrained entry outside its bounds.
         max_excess: Largest distance outside the bounds.
+        abs_barrier_sum: Sum over steps of ``|r_BF|`` (logged under vanilla too, which does not train on it).
+        abs_vanilla_sum: Sum over steps of ``|r_task|``. Their ratio, ``barrier_share``, is what ``weight: auto``
+            sets to its target under random actions, here measured where the policy goes.
     """
     velocity = velocity_sum / velocity_steps if velocity_steps else math.nan
     known_energy = energy is not None and math.isfinite(energy)
@@ -83,6 +89,7 @@ def episode_row(
         "action_max": action_max,
         "violation_fraction": violating_steps / max(length, 1),
         "max_excess": max_excess,
+        "barrier_share": abs_barrier_sum / abs_vanilla_sum if abs_vanilla_sum > 0 else math.nan,
     }
     return row | {key: value for key, value in returns.items() if key.startswith("return_barrier/")}
 
@@ -106,6 +113,7 @@ class EpisodeMetrics(gym.Wrapper):
 
     def _reset_sums(self) -> None:
         keys = ("shaped", "vanilla", "barrier", "gamma_h", "hdot", "energy", "energy_abs", "velocity")
+        keys += ("abs_barrier", "abs_vanilla")
         self._sums = dict.fromkeys(keys, 0.0)
         self._terms = dict.fromkeys(self._term_keys, 0.0)
         self._length = 0
@@ -130,6 +138,8 @@ class EpisodeMetrics(gym.Wrapper):
         s["shaped"] += float(reward)
         s["vanilla"] += info["reward_vanilla"]
         s["barrier"] += info["reward_barrier"]
+        s["abs_vanilla"] += abs(info["reward_vanilla"])
+        s["abs_barrier"] += abs(info["reward_barrier"])
         s["gamma_h"] += info["reward_barrier_gamma_h"]
         s["hdot"] += info["reward_barrier_hdot"]
         for key in self._term_keys:
@@ -173,6 +183,8 @@ class EpisodeMetrics(gym.Wrapper):
             action_max=self._action_max,
             violating_steps=self._violating_steps,
             max_excess=self._max_excess,
+            abs_barrier_sum=s["abs_barrier"],
+            abs_vanilla_sum=s["abs_vanilla"],
         )
 
 

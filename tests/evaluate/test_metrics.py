@@ -80,7 +80,7 @@ def test_episode_metrics_sum_the_info_terms_and_report_at_the_end():
     shaped = bfc.make_env(SPECS / "cartpole/quadratic.yaml")
     env = EpisodeMetrics(shaped, shaped.barrier)
     env.reset(seed=1)
-    totals = {"shaped": 0.0, "vanilla": 0.0, "barrier": 0.0}
+    totals = {"shaped": 0.0, "vanilla": 0.0, "barrier": 0.0, "abs_vanilla": 0.0, "abs_barrier": 0.0}
     steps = 0
     while True:
         _, reward, terminated, truncated, info = env.step(steps % 2)
@@ -88,6 +88,8 @@ def test_episode_metrics_sum_the_info_terms_and_report_at_the_end():
         totals["shaped"] += reward
         totals["vanilla"] += info["reward_vanilla"]
         totals["barrier"] += info["reward_barrier"]
+        totals["abs_vanilla"] += abs(info["reward_vanilla"])
+        totals["abs_barrier"] += abs(info["reward_barrier"])
         if terminated or truncated:
             break
     row = info["bfc_episode"]
@@ -95,6 +97,8 @@ def test_episode_metrics_sum_the_info_terms_and_report_at_the_end():
     assert row["return_shaped"] == pytest.approx(totals["shaped"])
     assert row["return_vanilla"] == pytest.approx(totals["vanilla"])
     assert row["return_barrier/pole_angle"] == pytest.approx(totals["barrier"])
+    assert row["barrier_share"] == pytest.approx(totals["abs_barrier"] / totals["abs_vanilla"])
+    assert row["barrier_share"] * totals["abs_vanilla"] >= abs(totals["barrier"])  # signed terms cancel in a return
     assert row["action_change"] == pytest.approx(1.0)  # alternating 0, 1
     assert math.isnan(row["mean_velocity"]) and math.isnan(row["actuation_coefficient"])
     assert 0.0 <= row["violation_fraction"] <= 1.0

@@ -81,6 +81,24 @@ def test_shaped_reward_is_vanilla_plus_barrier_and_episodes_are_summed(spec):
     )
 
 
+def test_episode_rows_give_the_barriers_share_of_the_per_step_reward_magnitude(spec):
+    shaped, vanilla = bfc.make_rsl_rl_env(spec, shaping=True), bfc.make_rsl_rl_env(spec, shaping=False)
+    rows = {"shaped": [], "vanilla": []}
+    shaped.episode_sink, vanilla.episode_sink = rows["shaped"].extend, rows["vanilla"].extend
+    torch.manual_seed(0)
+    abs_barrier, abs_task = torch.zeros(32), torch.zeros(32)
+    for _ in range(20):  # the 20-step episodes all end on the last step
+        a = torch.rand(32, 2) * 2 - 1
+        r_s, r_v = shaped.step(a)[1], vanilla.step(a)[1]
+        abs_barrier += (r_s - r_v).abs()  # the same states, so the difference is each env's r_BF
+        abs_task += r_v.abs()
+    expected = abs_barrier / abs_task
+    for name, got in rows.items():  # vanilla logs the barrier it does not train on
+        assert sorted(r["env"] for r in got) == list(range(32))
+        share = torch.tensor([r["barrier_share"] for r in sorted(got, key=lambda r: r["env"])])
+        assert torch.allclose(share, expected, rtol=1e-4), name
+
+
 def test_barrier_is_evaluated_on_the_state_reached_not_the_reset_state(spec):
     env = bfc.make_rsl_rl_env(spec)
     compiled_barrier = env.barrier
