@@ -149,7 +149,11 @@ def _table_row(s: dict[str, Any], v: str, fields: list[str]) -> str:
         else:
             cells.append("– (no evaluated run)")
     cells += [_time_cell(s, v, f) for f in s["targets"]]
-    cells += [_fmt_spread(row["eval"][f]) for f in fields]
+    evaluated = len(row["seeds_evaluated"])
+    for f in fields:
+        stat = row["eval"][f]
+        partial = 0 < stat["n"] < evaluated  # a field older evals lack: say over how many seeds it is
+        cells.append(_fmt_spread(stat) + (f" ({stat['n']} of {evaluated} seeds)" if partial else ""))
     return "| " + " | ".join(cells) + " |"
 
 
@@ -360,7 +364,7 @@ def _table_section(s: dict[str, Any]) -> list[str]:
               f"that scores no higher on it than {ref} has not learned to stay where the barrier pays.",
               "- Barrier share: Σ |r_BF| / Σ |r_task| over an eval episode, the per-step magnitude `weight: auto` "
               "sets to its target under random actions, measured where the trained policy goes (– for evals "
-              "written before bfc recorded it)."]  # fmt: skip
+              "written before bfc recorded it, and a seed count where only some runs have it)."]  # fmt: skip
     if mode == "velocity":
         lines.append("- Actuation coefficient, pooled: mean E / mean v² over all eval episodes of a variant (v an "
                      f"episode's mean forward velocity); relative = variant / {ref}, CI by resampling runs. The "

@@ -158,7 +158,7 @@ def test_the_barrier_return_stands_beside_the_task_return(tmp_path: Path) -> Non
     for variant, values in barrier.items():
         for seed, value in enumerate(values):
             mean = {"actuation_coefficient": 10.0, "return_vanilla": 6000.0, "return_barrier": value}
-            if variant == "exponential":  # vanilla's evals predate the field
+            if variant == "exponential" or seed == 1:  # vanilla seed 0's eval predates the field
                 mean["barrier_share"] = value / 6000.0 * (1 + seed)
             write_run(out / variant / f"seed_{seed}", variant, seed, ramp(1.0), mean)
     write_report(out, evaluate=False)
@@ -174,11 +174,11 @@ def test_the_barrier_return_stands_beside_the_task_return(tmp_path: Path) -> Non
     row_cells = [c.strip() for c in row.strip("|").split("|")]
     assert row_cells[column].startswith("34")
     assert "- Return (barrier): Σ r_BF over an eval episode" in md
-    # Beside it, the per-step magnitude share; a run whose eval has no such field shows none, not a zero.
+    # Beside it, the per-step magnitude share; a run whose eval lacks the field is left out, and the cell says so.
     assert cells[column + 1] == "barrier share"
     assert row_cells[column + 1] == "0.0086 ± 0.0044"  # 33/6000 and 70/6000: mean 0.00858, std 0.00436
     vanilla_row = next(line for line in md.splitlines() if line.startswith("| vanilla | 2/2"))
-    assert [c.strip() for c in vanilla_row.strip("|").split("|")][column + 1] == "–"
+    assert [c.strip() for c in vanilla_row.strip("|").split("|")][column + 1] == "0.012 (1 of 2 seeds)"  # 72/6000
     assert "- Barrier share: Σ |r_BF| / Σ |r_task| over an eval episode" in md
 
 
