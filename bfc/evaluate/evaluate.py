@@ -8,13 +8,18 @@ Writes ``<run>/eval/episodes.csv`` and ``<run>/eval/summary.json``:
      "tracking": {...}}           # Go1 velocity only: tracking at fixed commands (bfc.evaluate.tracking)
 
 Episodes use seeds ``seed, seed + 1, ...`` (default 10_000, away from the training seeds); the env is
-built from the run's lock file, so evaluation needs neither the original spec nor its robot files.
+built from the run's lock file, so evaluation needs neither the original spec nor its robot files. The policy
+runs on one torch thread: the float sums of a forward pass depend on the thread count, a long rollout carries
+the last bit into another trajectory, and one thread is what training used, so the same machine gives the same
+summary whichever process (``bfc evaluate``, ``bfc compare``) evaluates.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -154,6 +159,19 @@ def energy_to_stabilise(
     return out
 
 
+@contextmanager
+def one_torch_thread() -> Iterator[None]:
+    """Run the block with torch's intra-op pool at one thread (as training), then restore the caller's count."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
 def evaluate_run(
     run_dir: str | Path, episodes: int | None = None, seed: int = 10_000, backend: str | None = None
 ) -> dict[str, Any]:
@@ -168,7 +186,11 @@ def evaluate_run(
     Raises:
         BfcError: Not a run directory, no policy in it, or ``backend`` for a run whose env has a single one.
     """
-    run = RunDir(Path(run_dir))
+    with one_torch_thread():
+        return _evaluate(RunDir(Path(run_dir)), episodes, seed, backend)
+
+
+def _evaluate(run: RunDir, episodes: int | None, seed: int, backend: str | None) -> dict[str, Any]:
     info = run.read_info()
     episodes = episodes or int(info["trainer"].get("eval_episodes", 5))
     if info["trainer"]["algo"].startswith("rsl_rl."):

@@ -70,3 +70,31 @@ def test_a_second_evaluation_appends_to_the_log(rsl_rl_run: Path) -> None:
     text = log.read_text()
     assert text.count("== bfc evaluate") == before + 1
     assert "1 episode(s), seed 3" in text
+
+
+def test_evaluation_runs_on_one_torch_thread_whatever_the_callers_count(
+    rsl_rl_run: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A forward pass sums in another order on more threads, and a rollout carries that last bit into another
+    # trajectory: bfc evaluate must give what the compare (and training, one thread) gave on the same machine.
+    import torch
+
+    import bfc.evaluate.batched as batched
+    from bfc.evaluate.evaluate import evaluate_run
+
+    seen = []
+    real = batched.evaluate_batched
+
+    def spy(*args, **kwargs):  # passes through
+        seen.append(torch.get_num_threads())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(batched, "evaluate_batched", spy)
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        first = evaluate_run(rsl_rl_run, episodes=2)
+        assert seen == [1] and torch.get_num_threads() == 2  # restored for the caller
+    finally:
+        torch.set_num_threads(before)
+    assert evaluate_run(rsl_rl_run, episodes=2)["per_episode"] == first["per_episode"]
