@@ -6,7 +6,8 @@ with ``run.json`` and ``eval/summary.json``), groups the runs by point (the dire
 writes ``SCREEN/screen.md`` and ``SCREEN/screen.json``: per point the kernel, ``hdot`` and weight from the
 run's lock, seeds, the eval task return (mean ± std over seeds, and relative to vanilla), the pooled actuation
 coefficient relative to vanilla with its 95% bootstrap CI over runs (:func:`bfc.experiment.paper_metrics.
-pooled_actuation`, as in the claim table), mean velocity, violations, action change and wall time.
+pooled_actuation`, as in the claim table), the barrier's eval return and share, mean velocity, violations, action
+change and wall time.
 
 The pick, fixed before the screen's shaped points were run: per kernel, the point with the highest mean eval
 task return (``return_vanilla``) over at least 2 finished seeds. Return first because a shaping that costs the
@@ -91,6 +92,8 @@ def screen_rows(points: dict[str, list[RunRecord]]) -> list[dict[str, Any]]:
             "relative_actuation": relative["mean"], "relative_actuation_ci": [relative["ci_low"], relative["ci_high"]],
             # Vanilla's eval scores it under the barrier of the spec it was given, which is no point's: left out.
             "return_barrier": math.nan if kinds[name]["kernel"] == REFERENCE else _mean(runs, "return_barrier"),
+            # Σ |r_BF| / Σ |r_task| (what weight: auto targets); nan where an eval predates the field.
+            "barrier_share": math.nan if kinds[name]["kernel"] == REFERENCE else _mean(runs, "barrier_share"),
             "mean_velocity": _mean(runs, "mean_velocity"),
             "violation_fraction": _mean(runs, "violation_fraction"),
             "action_change": _mean(runs, "action_change"),
@@ -122,11 +125,13 @@ def markdown(screen: Path, rows: list[dict[str, Any]], chosen: dict[str, str]) -
              f"{screen.as_posix()}`); eval = deterministic episodes of the final policy. Relative figures are "
              "against vanilla; the actuation coefficient is pooled (mean E / mean v²) with a 95% bootstrap CI "
              "over runs. Pick per kernel: the highest mean eval return over ≥ 2 seeds. Barrier return: Σ r_BF "
-             "over an eval episode under the run's own barrier (none for vanilla), beside the task return.", "",
+             "over an eval episode under the run's own barrier (none for vanilla), beside the task return; barrier "
+             "share: Σ |r_BF| / Σ |r_task| over an eval episode (`weight: auto` sets it to its target under random "
+             "actions; – for evals written before bfc recorded it).", "",
              "| point | kernel | a | b | hdot | weight | seeds | steps | return (mean ± std) | return / vanilla "
-             "| barrier return | act. coeff. / vanilla [95% CI] | velocity | violations | action change "
-             "| min per run |",
-             "|---|---|---:|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+             "| barrier return | barrier share | act. coeff. / vanilla [95% CI] | velocity | violations "
+             "| action change | min per run |",
+             "|---|---|---:|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     for r in rows:
         low, high = r["relative_actuation_ci"]
         mark = " **(pick)**" if r["point"] in chosen.values() else ""
@@ -135,7 +140,8 @@ def markdown(screen: Path, rows: list[dict[str, Any]], chosen: dict[str, str]) -
             f"| {_fmt(r['weight'])} "
             f"| {','.join(map(str, r['seeds']))} | {','.join(map(str, r['timesteps']))} "
             f"| {r['return_mean']:.0f} ± {_fmt(r['return_std'], 3)} | {_fmt(r['relative_return'])} "
-            f"| {_fmt(r['return_barrier'])} | {_fmt(r['relative_actuation'])} [{_fmt(low)}, {_fmt(high)}] "
+            f"| {_fmt(r['return_barrier'])} | {_fmt(r['barrier_share'])} "
+            f"| {_fmt(r['relative_actuation'])} [{_fmt(low)}, {_fmt(high)}] "
             f"| {_fmt(r['mean_velocity'])} "
             f"| {_fmt(r['violation_fraction'])} | {_fmt(r['action_change'])} | {r['wall_time_min']:.0f} |"
         )

@@ -80,3 +80,12 @@ def test_the_table_shows_b_and_the_barrier_return(screen: Path) -> None:
                for p in sorted((screen / point).glob("seed_*/eval/summary.json"))]  # fmt: skip
     assert rows[point]["return_barrier"] == pytest.approx(np.mean(barrier))
     assert np.isnan(rows["vanilla/vanilla"]["return_barrier"])
+    # The committed screen's evals predate barrier_share: none, not a zero; a run that has it is averaged.
+    assert np.isnan(rows[point]["barrier_share"])
+    for k, path in enumerate(sorted((screen / point).glob("seed_*/eval/summary.json"))):
+        summary = json.loads(path.read_text())
+        path.write_text(json.dumps(summary | {"mean": summary["mean"] | {"barrier_share": 0.02 * (k + 1)}}))
+    rows = {row["point"]: row for row in module.screen_rows(module.find_runs(screen))}
+    assert rows[point]["barrier_share"] == pytest.approx(0.03)
+    table = module.markdown(screen, list(rows.values()), {})
+    assert "| barrier return | barrier share |" in table and "| 0.03 |" in table
