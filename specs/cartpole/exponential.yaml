@@ -1,6 +1,9 @@
 # CartPole with an exponential barrier on the pole angle (Nilaksh et al., ICRA 2024, Sec. IV-A).
 # b * phi = 20 * 0.2095 = 4.19, so h(0) = a * (1 - 2 exp(-4.19)) = 0.97 a > 0: the barrier is flat
 # near the upright pole and steep near CartPole-v1's failure angle.
+# Not the paper's setup: Gymnasium's discrete CartPole-v1 (+-10 N bang-bang, 12 deg termination), trained by PPO,
+# where a constant-magnitude force cannot save energy by avoiding extreme actions. The paper's setup is
+# specs/cartpole/continuous-{quadratic,exponential}.yaml (results/cartpole-continuous/).
 env: CartPole-v1
 barriers:
   - name: pole_angle

@@ -1,6 +1,9 @@
 # CartPole with a quadratic barrier on the pole angle (Nilaksh et al., ICRA 2024, Sec. IV-A).
 # phi = 12 deg = 0.2095 rad is CartPole-v1's own failure angle. With gamma = 1 and analytic hdot
 # this is exactly the paper's closed form:  r' = 1 + a * ((phi^2 - theta^2) - 2 * theta * omega).
+# Not the paper's setup: Gymnasium's discrete CartPole-v1 (+-10 N bang-bang, 12 deg termination), trained by PPO,
+# where a constant-magnitude force cannot save energy by avoiding extreme actions. The paper's setup is
+# specs/cartpole/continuous-{quadratic,exponential}.yaml (results/cartpole-continuous/).
 env: CartPole-v1
 barriers:
   - name: pole_angle
