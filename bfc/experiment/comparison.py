@@ -7,7 +7,7 @@ directories with ``run.json``, ``episodes.jsonl`` and ``eval/summary.json``) and
     DIR/summary.json          every number of the table (and the curves), for tests and later tools
     DIR/curve_velocity.png    learning curve of the curve metric (velocity; vanilla return without one)
     DIR/energy_vs_velocity.png  one point per run (energy_to_stabilise.png for envs without a velocity)
-    DIR/terms.png             training vanilla and barrier returns
+    DIR/terms.png             training vanilla and barrier returns, and the barrier's share
     DIR/violations.png        training bound-violation fraction
 
 Statistics are over seeds, vanilla being the reference. Only *finished* runs enter them (eval columns:
@@ -69,7 +69,7 @@ EVAL_FIELDS = (
     "violation_fraction",
 )
 """Eval-summary fields reported per variant (mean over seeds of each run's mean over eval episodes)."""
-CURVE_FIELDS = ("return_vanilla", "return_barrier", "violation_fraction")
+CURVE_FIELDS = ("return_vanilla", "return_barrier", "barrier_share", "violation_fraction")
 """Training-episode fields binned into curves, besides the curve metric."""
 PLOTS = ("curve_velocity.png", "terms.png", "violations.png")
 """Plots written for every env (plus energy_vs_velocity.png or energy_to_stabilise.png)."""

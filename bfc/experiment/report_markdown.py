@@ -269,6 +269,28 @@ def _time_per_seed_section(s: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _share_over_training_section(s: dict[str, Any]) -> list[str]:
+    """The barrier's share of the task reward's magnitude in training: the first, middle and last curve bins."""
+    curves = (s.get("curves") or {}).get("barrier_share") or {}
+    bins = (0, N_BINS // 2 - 1, N_BINS - 1)
+    rows = []
+    for v in s["variants"]:
+        c = curves.get(v)
+        if not c or not any(math.isfinite(as_float(m)) for m in c["mean"]):
+            continue
+        cells = [_fmt_interval({k: c[k][b] for k in ("mean", "ci_low", "ci_high")}) for b in bins]
+        rows.append(f"| {v} | {max(c['n'])} | " + " | ".join(cells) + " |")
+    if not rows:
+        return []
+    ends = [0.0, *s["bin_ends"]]  # bin b covers (ends[b], ends[b + 1]]
+    heads = [f"{_fmt_steps(ends[b])}–{_fmt_steps(ends[b + 1])} steps" for b in bins]
+    return ["", "### Barrier share over training", "",
+            "Σ |r_BF| / Σ |r_task| of each training episode, the share `weight: auto` sets to its target under random "
+            "actions: mean [95% CI] over seeds of each run's mean over the episodes in the first, middle and last of "
+            f"the {N_BINS} curve bins; n counts the runs whose episodes record it (`terms.png` draws every bin).", "",
+            "| variant | n | " + " | ".join(heads) + " |", "|---" * (len(heads) + 2) + "|", *rows]  # fmt: skip
+
+
 def _per_seed_section(s: dict[str, Any]) -> list[str]:
     """Each run's pooled actuation coefficient, and its ratio to the same seed's reference run."""
     pooled = (s.get("paper") or {}).get("pooled_actuation")
@@ -397,7 +419,14 @@ def _table_section(s: dict[str, Any]) -> list[str]:
         f"- 95% CIs: percentile bootstrap over seeds, variant and {ref} resampled independently, {N_BOOT:,} "
         f"resamples (2,000 for the pooled and binned statistics), Generator seed {BOOT_SEED}.",
     ]
-    return lines + _per_seed_section(s) + _time_per_seed_section(s) + _matched_section(s) + _tracking_section(s)
+    return (
+        lines
+        + _per_seed_section(s)
+        + _time_per_seed_section(s)
+        + _matched_section(s)
+        + _tracking_section(s)
+        + _share_over_training_section(s)
+    )
 
 
 def _plots_section(s: dict[str, Any]) -> list[str]:

@@ -47,8 +47,10 @@ def _mean_band(ax: Any, x: np.ndarray, c: dict[str, Any], colour: int, **line: A
     ax.fill_between(x, low, high, color=f"C{colour}", alpha=0.2, linewidth=0)
 
 
-def _draw_curves(ax: Any, s: dict[str, Any], metric: str, ylabel: str, title: str) -> None:
-    """Mean line and CI band per variant of one training curve."""
+def _draw_curves(
+    ax: Any, s: dict[str, Any], metric: str, ylabel: str, title: str, note: str = "no finished runs yet"
+) -> None:
+    """Mean line and CI band per variant of one training curve (``note`` where no variant has a value)."""
     x = np.asarray(s["bin_ends"])
     drawn = False
     for i, v in enumerate(s["variants"]):
@@ -56,10 +58,12 @@ def _draw_curves(ax: Any, s: dict[str, Any], metric: str, ylabel: str, title: st
         mean = np.asarray(c["mean"], dtype=np.float64)
         if not np.isfinite(mean).any():
             continue
-        _mean_band(ax, x, c, i, marker=".", label=f"{v} (n={len(s['table'][v]['seeds_finished'])})")
+        # Runs logged before a field existed have no curve of it: count the runs that do.
+        n = max(c.get("n") or [0]) or len(s["table"][v]["seeds_finished"])
+        _mean_band(ax, x, c, i, marker=".", label=f"{v} (n={n})")
         drawn = True
     ax.set(xlabel="training timesteps (env steps)", ylabel=ylabel, title=title, xlim=(0, s["budget"]))
-    _legend_or_note(ax, drawn)
+    _legend_or_note(ax, drawn, note)
 
 
 def plot_curve(s: dict[str, Any], path: Path) -> None:
@@ -80,10 +84,18 @@ def plot_curve(s: dict[str, Any], path: Path) -> None:
 
 
 def plot_terms(s: dict[str, Any], path: Path) -> None:
-    """``terms.png``: training vanilla return and barrier return per variant, two panels."""
-    fig, (left, right) = _figure(2)
+    """``terms.png``: training vanilla return, barrier return and barrier share per variant, three panels."""
+    fig, (left, middle, right) = _figure(3)
     _draw_curves(left, s, "return_vanilla", "episode return, vanilla reward", f"{s['env_id']}: vanilla return")
-    _draw_curves(right, s, "return_barrier", "episode return, barrier term", f"{s['env_id']}: barrier return")
+    _draw_curves(middle, s, "return_barrier", "episode return, barrier term", f"{s['env_id']}: barrier return")
+    if "barrier_share" in s["curves"]:  # summaries written before bfc recorded it have no such curve
+        _draw_curves(right, s, "barrier_share", "Σ |r_BF| / Σ |r_task| per episode",
+                     f"{s['env_id']}: barrier share", note="no episode records barrier_share")  # fmt: skip
+        lows = [as_float(x) for c in s["curves"]["barrier_share"].values() for x in c["ci_low"]]
+        if any(math.isfinite(x) for x in lows) and all(x > 0 for x in lows if math.isfinite(x)):
+            right.set_yscale("log")  # it falls by orders of magnitude as a policy learns to stay inside
+    else:
+        _no_data(right, "no episode records barrier_share")
     _save(fig, path)
 
 

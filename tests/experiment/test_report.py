@@ -182,6 +182,44 @@ def test_the_barrier_return_stands_beside_the_task_return(tmp_path: Path) -> Non
     assert "- Barrier share: Σ |r_BF| / Σ |r_task| over an eval episode" in md
 
 
+def test_the_barrier_share_over_training_is_reported_at_its_first_middle_and_last_bins(tmp_path: Path) -> None:
+    """How far the barrier's weight drifts from what ``weight: auto`` set: its share of the task reward in training."""
+    out = tmp_path / "cmp"
+    write_compare(out, ["vanilla", "exponential"], [0, 1, 2])
+    for variant in ("vanilla", "exponential"):
+        for seed in range(3):
+            root = out / variant / f"seed_{seed}"
+            write_run(root, variant, seed, ramp(1.0), {"actuation_coefficient": 10.0})
+            if variant == "vanilla" and seed == 2:
+                continue  # trained before bfc recorded the share: its episodes lack it
+            rows = [json.loads(line) for line in (root / "episodes.jsonl").read_text().splitlines()]
+            for k, row in enumerate(rows):  # one episode per bin; the share falls as the policy learns
+                row["barrier_share"] = (0.1 if variant == "exponential" else 0.2) * (1 + seed) / (k + 1)
+            (root / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    write_report(out, evaluate=False)
+    summary = json.loads((out / "summary.json").read_text())
+    curve = summary["curves"]["barrier_share"]["exponential"]
+    assert curve["mean"][0] == pytest.approx(0.2) and curve["mean"][-1] == pytest.approx(0.2 / 20)  # seeds 1, 2, 3x
+    assert summary["curves"]["barrier_share"]["vanilla"]["n"] == [2] * 20
+    md = (out / "report.md").read_text().splitlines()
+    assert "### Barrier share over training" in md
+    assert "| variant | n | 0–50 steps | 450–500 steps | 950–1.0k steps |" in md
+    rows = {line.split(" | ")[0]: line for line in md if line.startswith(("| vanilla | ", "| exponential | "))}
+    cells = [c.strip() for c in rows["| exponential"].strip("|").split("|")]
+    assert cells[:2] == ["exponential", "3"] and cells[2].startswith("0.20 [") and cells[4].startswith("0.01 [")
+    cells = [c.strip() for c in rows["| vanilla"].strip("|").split("|")]
+    assert cells[:3] == ["vanilla", "2", "0.30 [0.20, 0.40]"]  # 0.2 and 0.4; vanilla seed 2 left out, not a 0
+
+
+def test_a_report_over_runs_that_predate_the_barrier_share_has_no_share_section(
+    walker_report: tuple[Path, dict[str, Any]],
+) -> None:
+    out, summary = walker_report
+    assert all(not any(math.isfinite(m) for m in c["mean"] if m is not None)
+               for c in summary["curves"]["barrier_share"].values())  # fmt: skip
+    assert "### Barrier share over training" not in (out / "report.md").read_text()
+
+
 def test_time_to_fractions_of_vanillas_final_on_scripted_curves(walker_report: tuple[Path, dict[str, Any]]) -> None:
     out, summary = walker_report
     # Vanilla's final value = last bin of its mean curve = (1 + 2.5 + 3.5) / 3 = 7/3; targets 50% and 80% of it.
