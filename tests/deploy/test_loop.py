@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from bfc.deploy.backends.base import CommandWatchdog
 from bfc.deploy.backends.replay import ReplayBackend, standing_states
 from bfc.deploy.backends.sim import SimBackend
 from bfc.deploy.log import load_log, summarise_log
 from bfc.deploy.loop import ControlLoop, Ramp
 from bfc.deploy.manifest import Manifest
+from bfc.deploy.safety import SafetyConfig
 from bfc.errors import BfcError
 from tests.deploy.helpers import ConstantPolicy
 
@@ -117,15 +119,61 @@ def test_violations_in_the_summary(manifest: Manifest, tmp_path: Path) -> None:
     assert s["violation_fraction"] == pytest.approx(31 / 40) and s["max_excess"] == pytest.approx(0.04)
 
 
-def test_realtime_timing_statistics(manifest: Manifest) -> None:
+class VirtualTime:
+    """A clock that moves only when the loop sleeps or the policy computes: real-time pacing, exact and free of the
+    scheduler (a loaded CI machine once stalled a real-clock run for 98 ms, five periods, and its watchdog tripped)."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def clock(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        assert seconds >= 0
+        self.now += seconds
+
+
+class ComputingPolicy(ConstantPolicy):
+    """Takes ``compute_s`` of virtual time a call, and ``stall_s`` on call number ``stall_call`` (0-based)."""
+
+    def __init__(self, time: VirtualTime, compute_s: float, stall_call: int, stall_s: float) -> None:
+        super().__init__()
+        self.time, self.compute_s, self.stall_call, self.stall_s = time, compute_s, stall_call, stall_s
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        self.time.now += self.stall_s if self.calls == self.stall_call else self.compute_s
+        return super().__call__(obs)
+
+
+def test_realtime_timing_statistics_count_an_overrun_and_restart_the_schedule(manifest: Manifest) -> None:
+    time = VirtualTime()
+    backend = ReplayBackend(standing_states(100, manifest.array("default_pose")))
+    backend.watchdog = CommandWatchdog(clock=time.clock)  # the loop sets its timeout: 5 periods of virtual time
+    policy = ComputingPolicy(time, compute_s=0.001, stall_call=3, stall_s=0.03)
+    result = ControlLoop(manifest, policy, backend, duration_s=0.4, ramp_s=0.1, damp_s=0.04, realtime=True,
+                         clock=time.clock, sleep=time.sleep).run()  # fmt: skip
+    assert result.trip is None and result.end_reason == "duration" and result.policy_steps == 15
+    assert policy.calls == 16  # the loop tries the policy's output shape once before the backend starts
+    t = result.timing
+    # 20 periods (5 ramp, 15 policy) of 20 ms. The 3rd policy period computes for 30 ms, past its deadline: one
+    # overrun, and the next period starts at once, 30 ms after it, on a schedule that restarts from then.
+    assert t.realtime and t.periods == 19 and t.overruns == 1
+    assert t.period_mean == pytest.approx((18 * 0.02 + 0.03) / 19)
+    assert (t.period_min, t.period_max, t.jitter_max) == pytest.approx((0.02, 0.03, 0.01))
+    assert (t.compute_mean, t.compute_max) == pytest.approx(((14 * 0.001 + 0.03) / 20, 0.03))
+    assert "overruns 1" in t.line()
+
+
+def test_realtime_pacing_on_the_real_clock(manifest: Manifest) -> None:
+    """The default clock and sleep: what holds however loaded the machine (a stall only makes periods longer)."""
     backend = ReplayBackend(standing_states(100, manifest.array("default_pose")))
     result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=0.4, ramp_s=0.1, damp_s=0.04,
-                         realtime=True).run()  # fmt: skip
+                         safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
     t = result.timing
-    assert t.realtime and t.periods == 19
-    assert t.period_mean == pytest.approx(0.02, abs=0.004)
-    assert t.jitter_max < 0.05 and t.compute_mean < 0.01
-    assert "overruns" in t.line()
+    assert result.trip is None and t.realtime and t.periods == 19
+    # Paced by sleeping to deadlines a period apart: a late wake-up shortens the next period, never the mean.
+    assert t.period_mean >= 0.0195
     rows = result.rows
     assert rows[-1]["t"] - rows[0]["t"] >= 0.4
 
