@@ -10,9 +10,9 @@ barriers:
     type: quadratic
     joints: ["thigh_joint", "leg_joint", "foot_joint"]
     bounds: {from: robot, soft_factor: 1.0, margin: -0.05}
-    # Not screened (the paper's walker claims are HalfCheetah, Ant and Humanoid): delta.a = 0.1 and hdot: analytic are the
-    # starting point, not a choice the evidence made. On HalfCheetah the TD3 screen chose a = 0.01 with
-    # hdot: difference (specs/walkers/halfcheetah-exp.yaml, results/halfcheetah-screen/screen.md).
+    # Not screened (the paper's walker claims are HalfCheetah, Ant and Humanoid): delta.a = 0.1 and
+    # hdot: analytic are the starting point, not a choice the evidence made. On HalfCheetah the TD3 screen
+    # chose a = 0.01 with hdot: difference (specs/walkers/halfcheetah-exp.yaml, results/halfcheetah-screen/screen.md).
     delta: {a: 0.1}
     gamma: 1.0
     hdot: analytic

@@ -199,7 +199,7 @@ def test_the_barrier_share_over_training_is_reported_at_its_first_middle_and_las
     write_report(out, evaluate=False)
     summary = json.loads((out / "summary.json").read_text())
     curve = summary["curves"]["barrier_share"]["exponential"]
-    assert curve["mean"][0] == pytest.approx(0.2) and curve["mean"][-1] == pytest.approx(0.2 / 20)  # seeds 1, 2, 3x
+    assert curve["mean"][0] == pytest.approx(0.2) and curve["mean"][-1] == pytest.approx(0.2 / 20)  # 0.1, 0.2, 0.3
     assert summary["curves"]["barrier_share"]["vanilla"]["n"] == [2] * 20
     md = (out / "report.md").read_text().splitlines()
     assert "### Barrier share over training" in md
