@@ -21,7 +21,7 @@ from bfc.deploy.backends.unitree_wire import (
 )
 from bfc.deploy.loop import ControlLoop
 from bfc.deploy.manifest import Manifest, ManifestMismatch
-from bfc.deploy.safety import TripReason
+from bfc.deploy.safety import SafetyConfig, TripReason
 from bfc.envs.go1.model import DEFAULT_POSE
 from bfc.errors import BfcError
 from tests.deploy.helpers import ConstantPolicy, SlowPolicy
@@ -163,8 +163,10 @@ def test_loopback_fake_robot_full_run(manifest: Manifest) -> None:
     fake = FakeGo1(q0=np.array([0.0, 1.15, -2.8] * 4)).start()
     try:
         backend = UnitreeBackend(manifest, confirmed=True, local_port=0, target_ip=LOOPBACK, target_port=fake.port)
+        # A generous command watchdog: a loaded machine can stall this process for 100 ms, past the default 5
+        # periods (tests/deploy/test_loop.py); the silent-robot test below keeps the default.
         result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=0.8, ramp_s=0.4, damp_s=0.1,
-                             realtime=True).run()  # fmt: skip
+                             safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
         commands = fake.wait_idle()
     finally:
         fake.stop()
