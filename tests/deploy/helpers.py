@@ -39,18 +39,39 @@ class SlowPolicy(ConstantPolicy):
     side while the loop is stuck).
     """
 
-    def __init__(self, stall_at: int, stall_s: float, on_stall: Callable[[bool], None] | None = None) -> None:
+    def __init__(
+        self,
+        stall_at: int,
+        stall_s: float,
+        on_stall: Callable[[bool], None] | None = None,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
         super().__init__()
-        self.stall_at, self.stall_s, self.on_stall = stall_at, stall_s, on_stall
+        self.stall_at, self.stall_s, self.on_stall, self.sleep = stall_at, stall_s, on_stall, sleep
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         if self.calls == self.stall_at:
             if self.on_stall:
                 self.on_stall(True)
-            time.sleep(self.stall_s)
+            self.sleep(self.stall_s)
             if self.on_stall:
                 self.on_stall(False)
         return super().__call__(obs)
+
+
+class VirtualTime:
+    """A clock that moves only when something sleeps on it or a stub policy computes: real-time pacing, exact and free
+    of the scheduler (a loaded CI machine stalled real-clock runs for 100-160 ms, past the 5-period watchdog)."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def clock(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        assert seconds >= 0
+        self.now += seconds
 
 
 class Recording:

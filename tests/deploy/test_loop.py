@@ -16,7 +16,7 @@ from bfc.deploy.loop import ControlLoop, Ramp
 from bfc.deploy.manifest import Manifest
 from bfc.deploy.safety import SafetyConfig
 from bfc.errors import BfcError
-from tests.deploy.helpers import ConstantPolicy
+from tests.deploy.helpers import ConstantPolicy, VirtualTime
 
 
 def _lying(manifest: Manifest) -> np.ndarray:
@@ -117,21 +117,6 @@ def test_violations_in_the_summary(manifest: Manifest, tmp_path: Path) -> None:
     s = summarise_log(path)
     # read 0 arms the monitor, reads 1-10 ramp, reads 11-50 are the 40 policy steps; 20-50 are outside
     assert s["violation_fraction"] == pytest.approx(31 / 40) and s["max_excess"] == pytest.approx(0.04)
-
-
-class VirtualTime:
-    """A clock that moves only when the loop sleeps or the policy computes: real-time pacing, exact and free of the
-    scheduler (a loaded CI machine once stalled a real-clock run for 98 ms, five periods, and its watchdog tripped)."""
-
-    def __init__(self) -> None:
-        self.now = 1000.0
-
-    def clock(self) -> float:
-        return self.now
-
-    def sleep(self, seconds: float) -> None:
-        assert seconds >= 0
-        self.now += seconds
 
 
 class ComputingPolicy(ConstantPolicy):

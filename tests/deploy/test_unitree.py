@@ -164,7 +164,7 @@ def test_loopback_fake_robot_full_run(manifest: Manifest) -> None:
     try:
         backend = UnitreeBackend(manifest, confirmed=True, local_port=0, target_ip=LOOPBACK, target_port=fake.port)
         # A generous command watchdog: a loaded machine can stall this process for 100 ms, past the default 5
-        # periods (tests/deploy/test_loop.py); the silent-robot test below keeps the default.
+        # periods (tests/deploy/test_watchdog.py tests the watchdog itself).
         result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=0.8, ramp_s=0.4, damp_s=0.1,
                              safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
         commands = fake.wait_idle()
@@ -188,8 +188,9 @@ def test_loopback_watchdog_when_the_robot_goes_silent(manifest: Manifest) -> Non
     fake = FakeGo1(q0=manifest.array("default_pose"), silent_after=150).start()  # about 0.3 s of answers
     try:
         backend = UnitreeBackend(manifest, confirmed=True, local_port=0, target_ip=LOOPBACK, target_port=fake.port)
+        # Only the silence may trip it: a generous command watchdog, which a scheduler stall would trip first.
         result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=2.0, ramp_s=0.1, damp_s=0.1,
-                             realtime=True).run()  # fmt: skip
+                             safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
         commands = fake.wait_idle()
     finally:
         fake.stop()

@@ -19,7 +19,7 @@ from bfc.deploy.log import load_log
 from bfc.deploy.loop import ControlLoop
 from bfc.deploy.manifest import Manifest
 from bfc.deploy.safety import SafetyConfig, TripReason
-from tests.deploy.helpers import ConstantPolicy, Recording, SlowPolicy, assert_only_damping_after_trip
+from tests.deploy.helpers import ConstantPolicy, Recording, SlowPolicy, VirtualTime, assert_only_damping_after_trip
 
 RAMP = 5
 
@@ -35,9 +35,14 @@ def stand(manifest: Manifest) -> list[RobotState]:
 
 
 def test_stalled_policy_trips_the_watchdog_in_a_realtime_replay(manifest: Manifest, stand: list[RobotState]) -> None:
-    """Call 4 (the 4th policy step, control step RAMP + 3) takes 0.3 s, more than 5 periods of 20 ms."""
+    """Call 4 (the 4th policy step, control step RAMP + 3) takes 0.3 s, more than 5 periods of 20 ms.
+
+    On a virtual clock (loop, watchdog and stall alike), so that no scheduler stall trips the watchdog first."""
+    time = VirtualTime()
     backend = ReplayBackend(stand)
-    result = _loop(manifest, backend, SlowPolicy(stall_at=4, stall_s=0.3), realtime=True, duration_s=1.0).run()
+    backend.watchdog = CommandWatchdog(clock=time.clock)
+    policy = SlowPolicy(stall_at=4, stall_s=0.3, sleep=time.sleep)
+    result = _loop(manifest, backend, policy, realtime=True, duration_s=1.0, clock=time.clock, sleep=time.sleep).run()
     assert result.trip is not None and result.trip.reason is TripReason.WATCHDOG, result.trip
     assert result.trip.step == RAMP + 3 and "no new position command for 0.3" in result.trip.message
     assert backend.events.count("send") == RAMP + 3  # the late target was never sent
@@ -76,9 +81,12 @@ def test_stalled_policy_trips_the_sim_physics_thread(manifest: Manifest) -> None
     """Real time: the physics thread applies the held target at 500 Hz; it goes to damping during the stall."""
     sim = SimBackend(manifest, realtime=True, init_pose="default")
     seen: dict[bool, str] = {}
-    policy = SlowPolicy(stall_at=3, stall_s=0.5, on_stall=lambda starting: seen.setdefault(starting, sim._mode))
+    policy = SlowPolicy(stall_at=3, stall_s=1.0, on_stall=lambda starting: seen.setdefault(starting, sim._mode))
     backend = Recording(sim)
-    result = _loop(manifest, backend, policy, realtime=True, duration_s=1.5).run()
+    # A 15-period (0.3 s) watchdog against a 1 s stall: a loaded machine has stalled this process for 160 ms, which
+    # would trip the default 5 periods before the policy's own stall.
+    safety = SafetyConfig(watchdog_periods=15)
+    result = _loop(manifest, backend, policy, realtime=True, duration_s=2.0, safety=safety).run()
     assert seen == {True: "position", False: "damp"}  # damping began while the policy was still stuck
     assert result.trip is not None and result.trip.reason is TripReason.WATCHDOG, result.trip
     assert_only_damping_after_trip(backend.events)
