@@ -88,14 +88,11 @@ def plot_terms(s: dict[str, Any], path: Path) -> None:
     fig, (left, middle, right) = _figure(3)
     _draw_curves(left, s, "return_vanilla", "episode return, vanilla reward", f"{s['env_id']}: vanilla return")
     _draw_curves(middle, s, "return_barrier", "episode return, barrier term", f"{s['env_id']}: barrier return")
-    if "barrier_share" in s["curves"]:  # summaries written before bfc recorded it have no such curve
-        _draw_curves(right, s, "barrier_share", "Σ |r_BF| / Σ |r_task| per episode",
-                     f"{s['env_id']}: barrier share", note="no episode records barrier_share")  # fmt: skip
-        lows = [as_float(x) for c in s["curves"]["barrier_share"].values() for x in c["ci_low"]]
-        if any(math.isfinite(x) for x in lows) and all(x > 0 for x in lows if math.isfinite(x)):
-            right.set_yscale("log")  # it falls by orders of magnitude as a policy learns to stay inside
-    else:
-        _no_data(right, "no episode records barrier_share")
+    _draw_curves(right, s, "barrier_share", "Σ |r_BF| / Σ |r_task| per episode",
+                 f"{s['env_id']}: barrier share", note="no episode records barrier_share")  # fmt: skip
+    lows = [as_float(x) for c in s["curves"]["barrier_share"].values() for x in c["ci_low"]]
+    if any(math.isfinite(x) for x in lows) and all(x > 0 for x in lows if math.isfinite(x)):
+        right.set_yscale("log")  # it falls by orders of magnitude as a policy learns to stay inside
     _save(fig, path)
 
 
