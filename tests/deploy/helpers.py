@@ -13,6 +13,7 @@ import numpy as np
 
 from bfc.deploy.backends.base import Command, CommandWatchdog
 from bfc.deploy.manifest import manifest_digest
+from bfc.deploy.safety import SafetyConfig
 
 
 class ConstantPolicy:
@@ -57,6 +58,12 @@ class SlowPolicy(ConstantPolicy):
             if self.on_stall:
                 self.on_stall(False)
         return super().__call__(obs)
+
+
+STALL_PROOF_WATCHDOG = SafetyConfig(watchdog_periods=1000)
+"""Safety limits whose command watchdog (20 s) no scheduler stall can trip: for real-clock tests that wait for some
+other event, on a loaded machine that has stalled this process for 100-160 ms, past the default 5 periods
+(``tests/deploy/test_watchdog.py`` tests the watchdog itself)."""
 
 
 class VirtualTime:

@@ -14,9 +14,8 @@ from bfc.deploy.backends.sim import SimBackend
 from bfc.deploy.log import load_log, summarise_log
 from bfc.deploy.loop import ControlLoop, Ramp
 from bfc.deploy.manifest import Manifest
-from bfc.deploy.safety import SafetyConfig
 from bfc.errors import BfcError
-from tests.deploy.helpers import ConstantPolicy, VirtualTime
+from tests.deploy.helpers import STALL_PROOF_WATCHDOG, ConstantPolicy, VirtualTime
 
 
 def _lying(manifest: Manifest) -> np.ndarray:
@@ -154,7 +153,7 @@ def test_realtime_pacing_on_the_real_clock(manifest: Manifest) -> None:
     """The default clock and sleep: what holds however loaded the machine (a stall only makes periods longer)."""
     backend = ReplayBackend(standing_states(100, manifest.array("default_pose")))
     result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=0.4, ramp_s=0.1, damp_s=0.04,
-                         safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
+                         safety=STALL_PROOF_WATCHDOG, realtime=True).run()  # fmt: skip
     t = result.timing
     assert result.trip is None and t.realtime and t.periods == 19
     # Paced by sleeping to deadlines a period apart: a late wake-up shortens the next period, never the mean.

@@ -12,8 +12,7 @@ from bfc.deploy.log import load_log, summarise_log
 from bfc.deploy.loop import ControlLoop
 from bfc.deploy.manifest import Manifest
 from bfc.deploy.policy import load_policy
-from bfc.deploy.safety import SafetyConfig
-from tests.deploy.helpers import ConstantPolicy
+from tests.deploy.helpers import STALL_PROOF_WATCHDOG, ConstantPolicy
 
 
 def test_sim_runs_at_500_hz(manifest: Manifest) -> None:
@@ -61,10 +60,10 @@ def test_exported_tiny_policy_10_s(bundle: Path, manifest: Manifest, tmp_path: P
 
 def test_realtime_sim_in_its_own_thread(manifest: Manifest) -> None:
     sim = SimBackend(manifest, realtime=True, init_pose="default")
-    # A generous watchdog and no upper bound on a period: a loaded machine may stall a real-clock run for 100 ms
-    # (tests/deploy/test_loop.py times the pacing exactly, on a virtual clock).
+    # No upper bound on a period: a loaded machine may stall a real-clock run for 100 ms (tests/deploy/test_loop.py
+    # times the pacing exactly, on a virtual clock).
     result = ControlLoop(manifest, ConstantPolicy(), sim, duration_s=1.0, ramp_s=0.2, damp_s=0.1,
-                         safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
+                         safety=STALL_PROOF_WATCHDOG, realtime=True).run()  # fmt: skip
     assert result.trip is None and result.end_reason == "duration"
     assert result.timing.periods == 49 and result.timing.period_mean >= 0.0195  # paced: deadlines never come early
     assert 250 <= sim.physics_steps <= 700  # about 500 Hz for about 1.1 s; a starved thread drops steps, never adds

@@ -21,10 +21,10 @@ from bfc.deploy.backends.unitree_wire import (
 )
 from bfc.deploy.loop import ControlLoop
 from bfc.deploy.manifest import Manifest, ManifestMismatch
-from bfc.deploy.safety import SafetyConfig, TripReason
+from bfc.deploy.safety import TripReason
 from bfc.envs.go1.model import DEFAULT_POSE
 from bfc.errors import BfcError
-from tests.deploy.helpers import ConstantPolicy, SlowPolicy
+from tests.deploy.helpers import STALL_PROOF_WATCHDOG, ConstantPolicy, SlowPolicy
 
 sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
 LOOPBACK = "127.0.0.1"
@@ -163,10 +163,8 @@ def test_loopback_fake_robot_full_run(manifest: Manifest) -> None:
     fake = FakeGo1(q0=np.array([0.0, 1.15, -2.8] * 4)).start()
     try:
         backend = UnitreeBackend(manifest, confirmed=True, local_port=0, target_ip=LOOPBACK, target_port=fake.port)
-        # A generous command watchdog: a loaded machine can stall this process for 100 ms, past the default 5
-        # periods (tests/deploy/test_watchdog.py tests the watchdog itself).
         result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=0.8, ramp_s=0.4, damp_s=0.1,
-                             safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
+                             safety=STALL_PROOF_WATCHDOG, realtime=True).run()  # fmt: skip
         commands = fake.wait_idle()
     finally:
         fake.stop()
@@ -188,9 +186,9 @@ def test_loopback_watchdog_when_the_robot_goes_silent(manifest: Manifest) -> Non
     fake = FakeGo1(q0=manifest.array("default_pose"), silent_after=150).start()  # about 0.3 s of answers
     try:
         backend = UnitreeBackend(manifest, confirmed=True, local_port=0, target_ip=LOOPBACK, target_port=fake.port)
-        # Only the silence may trip it: a generous command watchdog, which a scheduler stall would trip first.
+        # Only the silence may trip it, not the command watchdog after a scheduler stall.
         result = ControlLoop(manifest, ConstantPolicy(), backend, duration_s=2.0, ramp_s=0.1, damp_s=0.1,
-                             safety=SafetyConfig(watchdog_periods=1000), realtime=True).run()  # fmt: skip
+                             safety=STALL_PROOF_WATCHDOG, realtime=True).run()  # fmt: skip
         commands = fake.wait_idle()
     finally:
         fake.stop()
